@@ -8,6 +8,7 @@ realisation and year, both estimators for every year).
 """
 import re
 import sys
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import duckdb
@@ -91,7 +92,18 @@ def main(dirs):
             c = frames["conditions.parquet"]
             if set(c["kind"].unique().to_list()) != {"crossing", "wind"}:
                 fail(f"{d}: conditions.parquet needs crossing and wind cells")
-        print(f"check_outputs: {d}: {len(files)} files ok ({', '.join(p.name for p in files)})")
+        # Plots: present and well-formed SVG (parsed by an XML parser independent of the writer).
+        plots = ["pf.svg", "beta.svg", "fatigue_life.svg"]
+        if "conditions.parquet" in frames:
+            plots.append("damage_share.svg")
+        for name in plots:
+            p = d / "plots" / name
+            if not p.is_file():
+                fail(f"{d}: missing plots/{name}")
+            root = ET.parse(p).getroot()
+            if not root.tag.endswith("svg"):
+                fail(f"{p}: not an SVG document")
+        print(f"check_outputs: {d}: {len(files)} files and {len(plots)} plots ok ({', '.join(p.name for p in files)})")
 
 
 if __name__ == "__main__":

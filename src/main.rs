@@ -26,10 +26,16 @@ fn main() -> ExitCode {
     match commands::dispatch(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {
-            eprintln!("stormlife: error: {error}");
+            let mut shown = error.to_string();
+            eprintln!("stormlife: error: {shown}");
             let mut source = std::error::Error::source(&error);
             while let Some(cause) = source {
-                eprintln!("  caused by: {cause}");
+                // Many messages already end with their cause's text: print each text once.
+                let text = cause.to_string();
+                if !shown.contains(&text) {
+                    eprintln!("  caused by: {text}");
+                }
+                shown = text;
                 source = cause.source();
             }
             ExitCode::from(if error.is_bad_input() { 2 } else { 1 })

@@ -13,6 +13,7 @@ pub mod blocks;
 pub mod conditions;
 pub mod exposure;
 pub mod library;
+pub mod library_cache;
 mod measured;
 pub mod physics;
 mod physics_tables;
@@ -100,6 +101,20 @@ pub fn run_with(
     }
 }
 
+/// Realisations per block of a physics-driven study: a block is about a minute of work on a
+/// small machine (2.6 s per realisation of the default study on 2 cores), so an interrupted
+/// run loses little and a stop rule is judged often; large enough that the uneven cost of
+/// realisations (storms) balances over the threads within a block.
+pub const PHYSICS_BLOCK_SIZE: u64 = 64;
+
+/// The default block size of a plan's study kind.
+pub fn default_block_size(plan: &Plan) -> u64 {
+    match plan.kind {
+        StudyKind::Measured(_) => BLOCK_SIZE,
+        StudyKind::Physics(_) => PHYSICS_BLOCK_SIZE,
+    }
+}
+
 /// The blocks of a plan's run.
 pub fn layout(plan: &Plan, block_size: u64) -> Result<Layout> {
     Ok(Layout::new(plan.realisations, block_size)?)
@@ -115,23 +130,16 @@ fn physics_run(
     progress: &dyn Progress,
 ) -> Result<RunOutcome> {
     use crate::Error;
-    if physics.library.target_pf_cov.is_some() {
-        return Err(Error::NotBuilt(
-            "the convergence stop rule ([library] target_pf_cov; leave it out and give `realisations`)",
-            "issue #6",
-        ));
-    }
     let scene = crate::scene::Scene::from_raw(
         &physics.raw,
         &plan.path,
         plan.text.clone(),
         Some(plan.seed),
     )?;
-    let hurricanes = scene
-        .hurricanes
-        .as_ref()
-        .ok_or_else(|| scene.missing("hurricanes"))?;
-    let thresholds = hurricanes.thresholds;
+    // Without [hurricanes] there are no storms, and the everyday traffic rules take the
+    // METHOD.md §6 thresholds.
+    let hurricanes = scene.hurricanes.as_ref();
+    let thresholds = hurricanes.map_or_else(Default::default, |h| h.thresholds);
     let order = plan
         .details
         .iter()
@@ -159,38 +167,70 @@ fn physics_run(
     )?;
     let simulator = scene_sim::SceneSimulator::new(&scene, &layout, lib.wind_record_s, order)?;
     let curves: Vec<_> = plan.details.iter().map(|d| d.curve.clone()).collect();
-    let jobs = library::crossing_cells(&layout).len() as u64 * u64::from(lib.samples_per_cell)
+    let cells = library::crossing_cells(&layout).len();
+    let jobs = cells as u64 * u64::from(lib.samples_per_cell)
         + layout.wind.bins() as u64 * u64::from(lib.wind_samples);
-    let library = library::Library::build(
-        &simulator,
-        layout,
-        library::BuildSettings {
-            samples_per_cell: lib.samples_per_cell,
-            wind_samples: lib.wind_samples,
-            wind_record_s: lib.wind_record_s,
-        },
-        crate::random::Seeds::new(plan.seed),
-        &curves,
-        &|_| progress.stage_step("library simulations", jobs),
-    )?;
-    progress.stage_done();
+    let settings = library::BuildSettings {
+        samples_per_cell: lib.samples_per_cell,
+        wind_samples: lib.wind_samples,
+        wind_record_s: lib.wind_record_s,
+    };
+    let names: Vec<String> = plan.details.iter().map(|d| d.name.clone()).collect();
+    let key = library_cache::key(&plan.text, plan.seed, plan.service_life_y, &names);
+    let lookup = options.library_cache.as_deref().map(|dir| {
+        let found = library_cache::load(dir, &key, cells, layout.wind.bins(), settings);
+        (dir, found)
+    });
+    let samples = match lookup {
+        Some((dir, library_cache::Lookup::Hit(samples))) => {
+            progress.note(&format!(
+                "library: {jobs} simulations read from {}",
+                library_cache::path(dir, &key).display()
+            ));
+            samples
+        }
+        lookup => {
+            if let Some((_, library_cache::Lookup::Unusable(why))) = &lookup {
+                progress.note(&format!("library cache ignored ({why}); simulating anew"));
+            }
+            let samples = library::Samples::simulate(
+                &simulator,
+                &layout,
+                settings,
+                crate::random::Seeds::new(plan.seed),
+                &|_| progress.stage_step("library simulations", jobs),
+            )?;
+            progress.stage_done();
+            if let Some((dir, _)) = lookup {
+                match library_cache::store(dir, &key, &samples) {
+                    Ok(p) => progress.note(&format!("library cached in {}", p.display())),
+                    // The results do not depend on the cache: say so and go on.
+                    Err(e) => progress.note(&format!("library not cached: {e}")),
+                }
+            }
+            samples
+        }
+    };
+    let library = library::Library::from_samples(layout, settings, samples, &curves)?;
     let meta = file_meta(plan);
     std::fs::create_dir_all(&options.out_dir)
         .map_err(|e| Error::Usage(format!("cannot create {}: {e}", options.out_dir.display())))?;
-    let names: Vec<String> = plan.details.iter().map(|d| d.name.clone()).collect();
     conditions::write(&library, &names, &options.out_dir, &meta)?;
     let model = physics::PhysicsModel::new(
         plan,
         &library,
         road_by_year,
-        hurricanes.hazard.clone(),
-        thresholds,
+        hurricanes.map(|h| h.hazard.clone()),
+        physics::StormRules {
+            thresholds,
+            traffic: scene.vehicles.as_ref().map(|v| v.storm).unwrap_or_default(),
+        },
         &simulator,
     )?;
     let default = Orchestration {
         resume: false,
         shard: None,
-        block_size: BLOCK_SIZE,
+        block_size: PHYSICS_BLOCK_SIZE,
     };
     runner::run_model_with(
         &model,

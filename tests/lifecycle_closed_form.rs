@@ -54,6 +54,7 @@ fn all_lognormal_closed_form_beta() {
         &RunOptions {
             out_dir: dir.clone(),
             threads: None,
+            library_cache: None,
         },
         &Silent,
     )

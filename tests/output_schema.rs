@@ -130,7 +130,7 @@ fn run_outputs_read_back() {
         .unwrap()
         .clone();
     let get = |k: &str| kv.iter().find(|e| e.key == k).and_then(|e| e.value.clone());
-    assert_eq!(get("stormlife.schema_version").as_deref(), Some("1"));
+    assert_eq!(get("stormlife.schema_version").as_deref(), Some("2"));
     assert_eq!(get("stormlife.seed").as_deref(), Some("5"));
     assert!(get("stormlife.study").unwrap().contains("[spectrum]"));
 }

@@ -25,11 +25,12 @@ use stormlife::pipeline::library::{
     BuildSettings, ClassInfo, CrossingCell, CrossingSample, Layout, Library, RoadLevel, Simulator,
     WindBins,
 };
-use stormlife::pipeline::physics::{PhysicsModel, StormResponse, StormSolver};
+use stormlife::pipeline::physics::{PhysicsModel, StormResponse, StormRules, StormSolver};
 use stormlife::pipeline::runner::{RunOptions, Silent, run_model};
 use stormlife::random::{Seeds, StreamRng};
 use stormlife::sampler::dist::lognormal_params;
 use stormlife::sampler::hazard::StormEvent;
+use stormlife::study::vehicles::StormTraffic;
 use stormlife::study::{Ctx, Overrides, Plan, parse_raw};
 
 struct Toy;
@@ -149,8 +150,18 @@ fn run(resistance: &str, name: &str) -> stormlife::pipeline::RunSummary {
         restrict_mps: 15.6,
         close_mps: 17.9,
     };
-    let model =
-        PhysicsModel::new(&plan, &lib, vec![0; 100], hazard, thresholds, &NoStorms).unwrap();
+    let model = PhysicsModel::new(
+        &plan,
+        &lib,
+        vec![0; 100],
+        Some(hazard),
+        StormRules {
+            thresholds,
+            traffic: StormTraffic::default(),
+        },
+        &NoStorms,
+    )
+    .unwrap();
     run_model(
         &model,
         plan.realisations,
@@ -158,6 +169,7 @@ fn run(resistance: &str, name: &str) -> stormlife::pipeline::RunSummary {
         &RunOptions {
             out_dir: dir,
             threads: None,
+            library_cache: None,
         },
         &Silent,
     )

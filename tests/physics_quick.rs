@@ -1,7 +1,8 @@
 //! The quick physics study end to end through the command line (issue #6): the everyday damage
 //! library on the bridge, storms solved in time, corrosion, four scenarios, every output file.
 //!
-//! * Determinism: 1 and 2 threads give bit-identical files (every file, the library included).
+//! * Determinism: 1 and 2 threads give bit-identical files (every file, the library included),
+//!   and so does a run whose library is read from the cache the first run wrote.
 //! * Common random numbers make the scenarios ordered path by path, so their conditional
 //!   P_f(t) must be ordered at every year: storms only add cycles (D ≥ 0 per storm) and
 //!   corrosion only raises the stress and lowers the category, so
@@ -9,6 +10,11 @@
 //!   Tolerance: 1e-12 relative (the floating-point sums are monotone; Φ and ln round).
 //! * Every file is read back with its unit metadata; the events' traffic hours add up to the
 //!   passage window (1 h in the quick study) to rounding, their damage increments are ≥ 0.
+//! * Damage by source: traffic + everyday wind + hurricanes = the total damage, per row of
+//!   `realisations` and `annual` (Miner's sum is additive; 1e-12 relative for the order of the
+//!   sums), and the hurricanes' part at the horizon equals the sum of the realisation's event
+//!   increments (`events.damage_increment`, computed storm by storm on another code path).
+//! * The plots are written, identical for 1 and 2 threads, and name every scenario and detail.
 
 mod common;
 
@@ -26,19 +32,32 @@ const FILES: [&str; 5] = [
     "conditions.parquet",
 ];
 
-fn run(out: &Path, threads: &str) {
-    let o = common::stormlife(&[
+const PLOTS: [&str; 4] = [
+    "plots/pf.svg",
+    "plots/beta.svg",
+    "plots/fatigue_life.svg",
+    "plots/damage_share.svg",
+];
+
+/// Run the quick study; `cache`: the library cache folder (None: no cache). Returns stderr.
+fn run(out: &Path, threads: &str, cache: Option<&Path>) -> String {
+    let mut args = vec![
         "run",
         "studies/quick.toml",
         "--realisations",
         "12",
         "--threads",
         threads,
-        "--quiet",
         "--out",
         out.to_str().unwrap(),
-    ]);
+    ];
+    match cache {
+        Some(c) => args.extend(["--library-cache", c.to_str().unwrap()]),
+        None => args.push("--no-library-cache"),
+    }
+    let o = common::stormlife(&args);
     assert!(o.status.success(), "{}", common::stderr(&o));
+    common::stderr(&o)
 }
 
 fn units(batch: &RecordBatch) -> Vec<(String, String)> {
@@ -78,15 +97,24 @@ fn string_column(batch: &RecordBatch, name: &str) -> Vec<String> {
 #[test]
 fn quick_physics_study_end_to_end() {
     let base = common::scratch("physics_quick");
-    let (a, b) = (base.join("t1"), base.join("t2"));
-    run(&a, "1");
-    run(&b, "2");
-    for f in FILES {
-        let (x, y) = (
-            std::fs::read(a.join(f)).unwrap(),
-            std::fs::read(b.join(f)).unwrap(),
+    let (a, b, c) = (base.join("t1"), base.join("t2"), base.join("cached"));
+    let cache = base.join("cache");
+    // 1 thread, library simulated and cached; 2 threads without a cache; 2 threads from it.
+    let first = run(&a, "1", Some(&cache));
+    assert!(first.contains("library cached in"), "{first}");
+    run(&b, "2", None);
+    let third = run(&c, "2", Some(&cache));
+    assert!(third.contains("simulations read from"), "{third}");
+    for f in FILES.iter().chain(&PLOTS) {
+        let x = std::fs::read(a.join(f)).unwrap();
+        assert!(
+            x == std::fs::read(b.join(f)).unwrap(),
+            "{f} differs between 1 and 2 threads"
         );
-        assert!(x == y, "{f} differs between 1 and 2 threads");
+        assert!(
+            x == std::fs::read(c.join(f)).unwrap(),
+            "{f} differs with the cached library"
+        );
     }
     // Every file read back; every column has a unit.
     for f in FILES {
@@ -179,4 +207,122 @@ fn quick_physics_study_end_to_end() {
     assert!(kinds.iter().any(|k| k == "crossing") && kinds.iter().any(|k| k == "wind"));
     let damage = common::f64_column(&a.join("conditions.parquet"), "damage");
     assert!(damage.iter().all(|d| d.is_finite()));
+
+    // Damage by source adds up, and the hurricanes' part is the sum of the events' increments.
+    let close = |x: f64, y: f64| (x - y).abs() <= 1e-12 * y.abs().max(1e-300);
+    let col = |f: &str, n: &str| common::f64_column(&a.join(f), n);
+    let total = col("realisations.parquet", "damage_at_horizon");
+    let parts = [
+        col("realisations.parquet", "damage_traffic_at_horizon"),
+        col("realisations.parquet", "damage_wind_at_horizon"),
+        col("realisations.parquet", "damage_hurricanes_at_horizon"),
+    ];
+    for (i, t) in total.iter().enumerate() {
+        let sum = parts[0][i] + parts[1][i] + parts[2][i];
+        assert!(close(sum, *t), "realisation row {i}: {sum} vs {t}");
+        assert!(parts.iter().all(|p| p[i] >= 0.0));
+    }
+    let annual_total = col("annual.parquet", "damage");
+    let annual_parts = [
+        col("annual.parquet", "damage_traffic"),
+        col("annual.parquet", "damage_wind"),
+        col("annual.parquet", "damage_hurricanes"),
+    ];
+    for (i, t) in annual_total.iter().enumerate() {
+        let sum = annual_parts[0][i] + annual_parts[1][i] + annual_parts[2][i];
+        assert!(close(sum, *t), "annual row {i}: {sum} vs {t}");
+    }
+    let rz = common::read_parquet(&a.join("realisations.parquet"));
+    let mut storm_part: HashMap<(u64, String), f64> = HashMap::new();
+    for batch in &rz {
+        let idx = batch
+            .column_by_name("realisation")
+            .unwrap()
+            .as_primitive::<arrow_array::types::UInt64Type>()
+            .clone();
+        let det = string_column(batch, "detail");
+        let h = batch
+            .column_by_name("damage_hurricanes_at_horizon")
+            .unwrap()
+            .as_primitive::<Float64Type>()
+            .clone();
+        for i in 0..batch.num_rows() {
+            storm_part.insert((idx.value(i), det[i].clone()), h.value(i));
+        }
+    }
+    let mut from_events: HashMap<(u64, String), f64> = HashMap::new();
+    for batch in &events {
+        let idx = batch
+            .column_by_name("realisation")
+            .unwrap()
+            .as_primitive::<arrow_array::types::UInt64Type>()
+            .clone();
+        let det = string_column(batch, "detail");
+        let inc = batch
+            .column_by_name("damage_increment")
+            .unwrap()
+            .as_primitive::<Float64Type>()
+            .clone();
+        for i in 0..batch.num_rows() {
+            *from_events
+                .entry((idx.value(i), det[i].clone()))
+                .or_default() += inc.value(i);
+        }
+    }
+    assert!(storm_part.values().any(|&d| d > 0.0), "storms add damage");
+    for (key, d) in &storm_part {
+        let e = from_events.get(key).copied().unwrap_or(0.0);
+        assert!(
+            (d - e).abs() <= 1e-9 * d.abs().max(1e-300),
+            "{key:?}: hurricane damage {d} vs events {e}"
+        );
+    }
+
+    // Common random numbers: the paired difference P_f(all) − P_f(no_corrosion) at the
+    // horizon has a smaller standard error than the two estimates' errors combined as if
+    // independent (the scenarios share traffic, resistance and storms realisation by realisation).
+    let det = rz
+        .iter()
+        .flat_map(|b| string_column(b, "detail"))
+        .collect::<Vec<_>>();
+    let p_all = col("realisations.parquet", "pf_conditional_at_horizon");
+    let p_nc = col(
+        "realisations.parquet",
+        "pf_conditional_no_corrosion_at_horizon",
+    );
+    let pick = |v: &[f64]| -> Vec<f64> {
+        v.iter()
+            .zip(&det)
+            .filter(|(_, d)| *d == details[0])
+            .map(|(x, _)| *x)
+            .collect()
+    };
+    let (pa, pn) = (pick(&p_all), pick(&p_nc));
+    let se = |v: &[f64]| {
+        let n = v.len() as f64;
+        let m = v.iter().sum::<f64>() / n;
+        (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt()
+    };
+    let diff: Vec<f64> = pa.iter().zip(&pn).map(|(a, b)| a - b).collect();
+    let (paired, unpaired) = (se(&diff), (se(&pa).powi(2) + se(&pn).powi(2)).sqrt());
+    assert!(
+        diff.iter().all(|&d| d >= 0.0) && paired < unpaired,
+        "paired s.e. {paired:e} vs independent {unpaired:e}"
+    );
+
+    // Plots: every scenario in P_f(t), every detail in the damage share.
+    let svg = |p: &str| std::fs::read_to_string(a.join(p)).unwrap();
+    let pf_svg = svg("plots/pf.svg");
+    for s in [
+        "all",
+        "no_hurricanes",
+        "no_corrosion",
+        "no_hurricanes_no_corrosion",
+    ] {
+        assert!(pf_svg.contains(&format!(">\n{s}\n<")), "pf.svg lacks {s}");
+    }
+    let share = svg("plots/damage_share.svg");
+    for d in &details[..2] {
+        assert!(share.contains(d), "damage_share.svg lacks {d}");
+    }
 }

@@ -46,12 +46,19 @@ pub struct Args {
     /// JOB_COMPLETION_INDEX (Kubernetes Indexed Jobs).
     #[arg(long, value_name = "N")]
     pub shards: Option<u32>,
+    /// Folder of the everyday damage library's cache (studies with a [bridge]; default:
+    /// `.stormlife-cache` next to the output folder). The results do not depend on it.
+    #[arg(long, value_name = "DIR", conflicts_with = "no_library_cache")]
+    pub library_cache: Option<PathBuf>,
+    /// Simulate the everyday damage library even if a cached one exists, and do not cache it.
+    #[arg(long)]
+    pub no_library_cache: bool,
     /// Print how the run splits into blocks (and shards) and exit without running.
     #[arg(long)]
     pub dry_run: bool,
-    /// Realisations per block (for tests; part of the run's identity).
-    #[arg(long, hide = true, default_value_t = pipeline::BLOCK_SIZE)]
-    pub block_size: u64,
+    /// Realisations per block (for tests; part of the run's identity; default by study kind).
+    #[arg(long, hide = true)]
+    pub block_size: Option<u64>,
 }
 
 /// The shard to run: `--shard`, or `--shards N` with the index from the scheduler.
@@ -90,19 +97,40 @@ fn shard(args: &Args) -> Result<Option<Shard>> {
         .map_err(|e| Error::Usage(format!("--shards {count}: {var}={value}: {e}")))
 }
 
-struct Bar(progress::Bar, std::sync::OnceLock<progress::Bar>, bool);
+/// The progress bars of a run: the preparatory stage (the everyday damage library) and the
+/// realisations, each created when its first step is done so that its ETA is its own.
+struct Bar {
+    realisations: u64,
+    quiet: bool,
+    run: std::sync::OnceLock<progress::Bar>,
+    stage: std::sync::OnceLock<progress::Bar>,
+}
+impl Bar {
+    fn finish(&self) {
+        if let Some(b) = self.run.get() {
+            b.finish();
+        }
+    }
+}
 impl Progress for Bar {
     fn advance(&self, n: u64) {
-        self.0.inc(n);
+        self.run
+            .get_or_init(|| progress::Bar::new(self.realisations, "realisations", self.quiet))
+            .inc(n);
     }
     fn stage_step(&self, what: &str, total: u64) {
-        self.1
-            .get_or_init(|| progress::Bar::new(total, what, self.2))
+        self.stage
+            .get_or_init(|| progress::Bar::new(total, what, self.quiet))
             .inc(1);
     }
     fn stage_done(&self) {
-        if let Some(b) = self.1.get() {
+        if let Some(b) = self.stage.get() {
             b.finish();
+        }
+    }
+    fn note(&self, message: &str) {
+        if !self.quiet {
+            eprintln!("{message}");
         }
     }
 }
@@ -121,7 +149,10 @@ pub fn execute(args: Args, global: Global) -> Result<()> {
         },
     )?;
     let shard = shard(&args)?;
-    let layout = pipeline::layout(&plan, args.block_size)?;
+    let block_size = args
+        .block_size
+        .unwrap_or_else(|| pipeline::default_block_size(&plan));
+    let layout = pipeline::layout(&plan, block_size)?;
     if let Some(count) = args.shards {
         // N against the blocks even when no task index is set (`--dry-run`, the preflight of
         // scripts/slurm/submit.sh), so that a job array is never submitted with empty tasks.
@@ -152,25 +183,34 @@ pub fn execute(args: Args, global: Global) -> Result<()> {
         }
     });
     let todo = layout.realisations_of(slice);
-    let bar = Bar(
-        progress::Bar::new(todo.end - todo.start, "realisations", global.quiet),
-        std::sync::OnceLock::new(),
-        global.quiet,
-    );
+    let bar = Bar {
+        realisations: todo.end - todo.start,
+        quiet: global.quiet,
+        run: Default::default(),
+        stage: Default::default(),
+    };
     let outcome = pipeline::run_with(
         &plan,
         &RunOptions {
             out_dir: out_dir.clone(),
             threads: args.threads,
+            library_cache: (!args.no_library_cache).then(|| {
+                args.library_cache.clone().unwrap_or_else(|| {
+                    out_dir
+                        .parent()
+                        .unwrap_or(std::path::Path::new("."))
+                        .join(".stormlife-cache")
+                })
+            }),
         },
         &Orchestration {
             resume: args.resume,
             shard,
-            block_size: args.block_size,
+            block_size,
         },
         &bar,
     )?;
-    bar.0.finish();
+    bar.finish();
     if global.quiet {
         return Ok(());
     }
@@ -226,6 +266,17 @@ pub fn execute(args: Args, global: Global) -> Result<()> {
             "  resumed: {} of {} blocks were finished earlier",
             summary.blocks_resumed, summary.blocks
         );
+    }
+    match (summary.stopped, plan.target_pf_cov) {
+        (Some(s), _) => println!(
+            "  stop rule met after {} blocks: COV(P_f at {} y) {:.4} ≤ {}",
+            s.blocks, summary.years, s.cov, s.target_cov
+        ),
+        (None, Some(target)) => println!(
+            "  stop rule not met: all {} realisations used and COV(P_f at {} y) is still above {target}",
+            summary.realisations, summary.years
+        ),
+        (None, None) => {}
     }
     for d in &plan.details {
         println!("  detail {} ({})", d.name, d.curve);

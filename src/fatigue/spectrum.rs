@@ -11,7 +11,7 @@ use super::miner;
 use super::sn::SnCurve;
 
 /// Stress ranges (MPa, ascending, positive) with their cycle counts (may be fractional).
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Spectrum {
     ranges_mpa: Vec<f64>,
     counts: Vec<f64>,

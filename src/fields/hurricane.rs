@@ -210,6 +210,17 @@ pub struct TrafficThresholds {
     pub close_mps: f64,
 }
 
+impl Default for TrafficThresholds {
+    /// METHOD.md §6: high-profile vehicles restricted from 35 mph (15.6 m/s), the bridge
+    /// closed from 40 mph (17.9 m/s) sustained.
+    fn default() -> Self {
+        Self {
+            restrict_mps: 15.6,
+            close_mps: 17.9,
+        }
+    }
+}
+
 /// Hours of a passage with normal traffic, restricted traffic (no high-profile vehicles) and
 /// no traffic.
 #[derive(Debug, Clone, Copy, PartialEq)]

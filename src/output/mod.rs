@@ -13,6 +13,7 @@
 
 pub mod atomic;
 pub mod parquet;
+pub mod plots;
 pub mod schema;
 
 pub use self::atomic::AtomicFile;
@@ -22,7 +23,7 @@ pub use self::schema::{column, dimensionless};
 use std::path::PathBuf;
 
 /// Version of the output schemas; bumped on any change of column names, types or meaning.
-pub const SCHEMA_VERSION: u32 = 1;
+pub const SCHEMA_VERSION: u32 = 2;
 
 /// A failure while writing output (exit status 1).
 #[derive(Debug, thiserror::Error)]
@@ -45,4 +46,6 @@ pub enum OutputError {
         #[source]
         source: arrow_schema::ArrowError,
     },
+    #[error("cannot draw the plot {path}: {message}")]
+    Plot { path: PathBuf, message: String },
 }

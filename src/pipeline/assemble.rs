@@ -34,14 +34,21 @@ pub(super) fn result_files(identity: &Identity) -> Vec<String> {
 }
 
 /// Assemble the results of `identity` in `out_dir` from its blocks; block k is read from the
-/// run folder `sources[k]`. Returns the summary (with `seconds` of the assembly alone).
+/// run folder `sources[k]`: all of the run's blocks, or the first ones where a stop rule ended
+/// the run (`stop_note` then says so in the files' metadata, key `stormlife.stop_rule`, and
+/// `stormlife.realisations` is the number used).
+/// Returns the summary (with `seconds` of the assembly alone).
 pub(super) fn assemble(
     out_dir: &Path,
     identity: &Identity,
     sources: &[&Path],
+    stop_note: Option<&str>,
 ) -> Result<RunSummary> {
     let start = Instant::now();
-    let layout = identity.layout();
+    let used = identity
+        .layout()
+        .realisations_of(0..sources.len() as u64)
+        .end;
     let years = identity.years;
     let mut sums: Vec<EstimatorSums> = identity
         .scenarios
@@ -65,7 +72,13 @@ pub(super) fn assemble(
         failed_lives_y.extend_from_slice(&record.failed_lives_y);
         rows.push(record.rows);
     }
-    let meta = identity.file_meta();
+    let meta = match stop_note {
+        Some(note) => identity
+            .file_meta()
+            .with("stop_rule", note)
+            .with("realisations", used.to_string()),
+        None => identity.file_meta(),
+    };
     let mut files = Vec::with_capacity(identity.tables.len() + 1);
     for (t, table) in identity.tables.iter().enumerate() {
         let parts: Vec<(PathBuf, u64)> = sources
@@ -87,17 +100,19 @@ pub(super) fn assemble(
         &reliability,
         &meta,
     )?);
+    files.extend(crate::output::plots::write_all(out_dir)?);
     failed_lives_y.sort_by(f64::total_cmp);
     Ok(RunSummary {
-        realisations: layout.realisations,
+        realisations: used,
         years: years as u32,
         scenarios,
         failed_lives_y,
-        mean_damage_at_horizon: damage_sum / layout.realisations as f64,
+        mean_damage_at_horizon: damage_sum / used as f64,
         files,
-        blocks: layout.blocks(),
+        blocks: sources.len() as u64,
         blocks_resumed: 0,
         seconds: start.elapsed().as_secs_f64(),
+        stopped: None,
     })
 }
 
@@ -344,7 +359,7 @@ pub fn merge(inputs: &[PathBuf], out_dir: &Path) -> Result<RunSummary> {
         .iter()
         .map(|o| found[o.unwrap_or(0)].0.as_path())
         .collect();
-    let mut summary = assemble(out_dir, &identity, &sources)?;
+    let mut summary = assemble(out_dir, &identity, &sources, None)?;
     folder.mark_assembled(&summary.files)?;
     summary.seconds = start.elapsed().as_secs_f64();
     Ok(summary)

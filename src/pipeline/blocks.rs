@@ -1083,9 +1083,16 @@ impl RunFolder {
     /// Mark the results assembled (naming `files`) and remove the block files.
     pub fn mark_assembled(&mut self, files: &[PathBuf]) -> Result<(), OutputError> {
         self.manifest.state = State::Assembled;
+        // Relative to the run folder (plots live in `plots/`).
         self.manifest.files = files
             .iter()
-            .filter_map(|f| f.file_name().map(|n| n.to_string_lossy().into_owned()))
+            .filter_map(|f| {
+                let rel = f
+                    .strip_prefix(&self.dir)
+                    .ok()
+                    .or_else(|| f.file_name().map(Path::new));
+                rel.map(|n| n.to_string_lossy().into_owned())
+            })
             .collect();
         write_json(&self.dir.join(MANIFEST_FILE), &self.manifest, true)?;
         clear_blocks(&self.dir, false)

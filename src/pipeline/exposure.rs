@@ -11,7 +11,8 @@
 //!   `P(b, state) = Σ_s p_s [F_s(min(e_{b+1}/f_s, hi)) − F_s(max(e_b/f_s, lo))]⁺`, f_s =
 //!   |sin(θ_s − A)|, the last bin taking every speed above its lower edge. The sector's
 //!   direction is its centre (*assumed*: the spread of directions within a sector is not
-//!   resolved). Bins are simulated at their centre speed.
+//!   resolved). Bins are simulated at their centre speed. Without an everyday climate the
+//!   bridge stands in still air: one bin at 0 m/s, always open.
 //! * **Road levels**: without `[road.deterioration]` one level, the study's class. With it the
 //!   Paterson (1987) IRI of each year (mid-year), reset to IRI₀ when it exceeds the resurfacing
 //!   threshold, mapped to φ(n0) (fields/road.rs) and rounded to the nearest level of a geometric
@@ -73,13 +74,26 @@ pub fn wind_bins(
     edges_mps: &[f64],
     thresholds: TrafficThresholds,
 ) -> Result<WindBins> {
-    let (site, wind) = (
-        scene.site.as_ref().ok_or_else(|| scene.missing("site"))?,
-        scene.wind.as_ref().ok_or_else(|| scene.missing("wind"))?,
-    );
-    let climate = wind.climate.as_ref().ok_or_else(|| {
-        Error::Usage("the physics study needs the everyday climate [wind.everyday]".into())
-    })?;
+    let climate = scene.wind.as_ref().and_then(|w| w.climate.as_ref());
+    let Some(climate) = climate else {
+        if !edges_mps.is_empty() {
+            return Err(Error::Usage(
+                "[library] wind_bin_edges_mps is given but the study has no everyday wind climate [wind.everyday]: add the climate, or leave the edges out for a bridge in still air".into(),
+            ));
+        }
+        // Still air: one bin at 0 m/s, the bridge always open.
+        return Ok(WindBins {
+            edges_mps: vec![0.0, f64::INFINITY],
+            centres_mps: vec![0.0],
+            probability: vec![[1.0, 0.0, 0.0]],
+        });
+    };
+    if edges_mps.is_empty() {
+        return Err(Error::Usage(
+            "the everyday wind climate [wind.everyday] needs [library] wind_bin_edges_mps (the bins its crossings are simulated in)".into(),
+        ));
+    }
+    let site = scene.site.as_ref().ok_or_else(|| scene.missing("site"))?;
     let bins = edges_mps.len() - 1;
     let states = [
         (0.0, thresholds.restrict_mps),

@@ -99,7 +99,7 @@ pub struct CrossingCell {
 
 /// One simulated crossing: per detail, the rainflow spectrum with the vehicle and of the same
 /// wind alone, and the simulated duration.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CrossingSample {
     pub with_vehicle: Vec<Spectrum>,
     pub wind_alone: Vec<Spectrum>,
@@ -212,6 +212,69 @@ fn average(samples: &[&Spectrum]) -> Spectrum {
     Spectrum::weighted_union(samples.iter().map(|s| (w, *s)))
 }
 
+/// The simulated samples of every cell, in cell order: what the library is reduced from, and
+/// what its cache on disk stores (`library_cache`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Samples {
+    /// Cell c's sample j at `c * samples_per_cell + j`.
+    pub crossings: Vec<CrossingSample>,
+    /// Wind bin b's record j at `b * wind_samples + j`: per-detail spectra and solver steps.
+    pub winds: Vec<(Vec<Spectrum>, u64)>,
+}
+
+impl Samples {
+    /// Simulate every cell of `layout` (in parallel over cells × samples, collected in order).
+    /// Cell `i`'s sample `j` draws from the stream (seed, i, ConditionCell, j); wind cells
+    /// follow the crossing cells in the numbering.
+    pub fn simulate(
+        simulator: &dyn Simulator,
+        layout: &Layout,
+        settings: BuildSettings,
+        seeds: Seeds,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> Result<Self> {
+        let cells = crossing_cells(layout);
+        let k = settings.samples_per_cell as u64;
+        let crossing_jobs: Vec<(usize, u64)> = (0..cells.len())
+            .flat_map(|c| (0..k).map(move |s| (c, s)))
+            .collect();
+        let crossings: Vec<CrossingSample> = crossing_jobs
+            .par_iter()
+            .map(|&(c, s)| {
+                let mut rng = seeds.sub_stream(c as u64, Purpose::ConditionCell, s);
+                let out = simulator.crossing(layout, &cells[c], &mut rng);
+                progress(1);
+                out
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let wk = settings.wind_samples as u64;
+        let base = cells.len() as u64;
+        let wind_jobs: Vec<(usize, u64)> = (0..layout.wind.bins())
+            .flat_map(|b| (0..wk).map(move |s| (b, s)))
+            .collect();
+        let winds: Vec<(Vec<Spectrum>, u64)> = wind_jobs
+            .par_iter()
+            .map(|&(b, s)| {
+                let mut rng = seeds.sub_stream(base + b as u64, Purpose::ConditionCell, s);
+                let out = simulator.wind_record(
+                    layout.wind.centres_mps[b],
+                    settings.wind_record_s,
+                    &mut rng,
+                );
+                progress(1);
+                out
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(Self { crossings, winds })
+    }
+
+    /// The samples have the shape of a layout's cells and the settings' sample counts.
+    pub fn fits(&self, cells: usize, wind_bins: usize, settings: BuildSettings) -> bool {
+        self.crossings.len() == cells * settings.samples_per_cell as usize
+            && self.winds.len() == wind_bins * settings.wind_samples as usize
+    }
+}
+
 impl Library {
     /// Simulate every cell (in parallel over cells × samples; results reduced in cell order, so
     /// the library does not depend on the thread count). `reference` gives a curve per detail
@@ -225,39 +288,34 @@ impl Library {
         reference: &[crate::fatigue::sn::SnCurve],
         progress: &(dyn Fn(u64) + Sync),
     ) -> Result<Self> {
+        let samples = Samples::simulate(simulator, &layout, settings, seeds, progress)?;
+        Self::from_samples(layout, settings, samples, reference)
+    }
+
+    /// The library from its simulated samples (a pure reduction: a library rebuilt from stored
+    /// samples is identical to the one they were simulated for).
+    pub fn from_samples(
+        layout: Layout,
+        settings: BuildSettings,
+        samples: Samples,
+        reference: &[crate::fatigue::sn::SnCurve],
+    ) -> Result<Self> {
         let cells = crossing_cells(&layout);
         let k = settings.samples_per_cell as u64;
-        let crossing_jobs: Vec<(usize, u64)> = (0..cells.len())
-            .flat_map(|c| (0..k).map(move |s| (c, s)))
-            .collect();
-        let samples: Vec<CrossingSample> = crossing_jobs
-            .par_iter()
-            .map(|&(c, s)| {
-                let mut rng = seeds.sub_stream(c as u64, Purpose::ConditionCell, s);
-                let out = simulator.crossing(&layout, &cells[c], &mut rng);
-                progress(1);
-                out
-            })
-            .collect::<Result<Vec<_>>>()?;
         let wk = settings.wind_samples as u64;
-        let base = cells.len() as u64;
-        let wind_jobs: Vec<(usize, u64)> = (0..layout.wind.bins())
-            .flat_map(|b| (0..wk).map(move |s| (b, s)))
-            .collect();
-        let records: Vec<(Vec<Spectrum>, u64)> = wind_jobs
-            .par_iter()
-            .map(|&(b, s)| {
-                let mut rng = seeds.sub_stream(base + b as u64, Purpose::ConditionCell, s);
-                let out = simulator.wind_record(
-                    layout.wind.centres_mps[b],
-                    settings.wind_record_s,
-                    &mut rng,
-                );
-                progress(1);
-                out
-            })
-            .collect::<Result<Vec<_>>>()?;
-
+        if !samples.fits(cells.len(), layout.wind.bins(), settings) {
+            return Err(Error::Usage(format!(
+                "the library samples ({} crossings, {} wind records) do not fit the layout ({} cells × {k}, {} wind bins × {wk})",
+                samples.crossings.len(),
+                samples.winds.len(),
+                cells.len(),
+                layout.wind.bins()
+            )));
+        }
+        let Samples {
+            crossings: samples,
+            winds: records,
+        } = samples;
         let details = layout.details;
         let damage = |s: &Spectrum, d: usize| s.damage(&reference[d]);
         let mut steps = 0;

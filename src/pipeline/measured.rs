@@ -1,7 +1,7 @@
 //! The measured-spectrum study: truck passages with a measured stress-range spectrum per class,
 //! traffic growth, corrosion of the detail and the resistance scatter (foundation issue).
 
-use super::runner::{RealisationModel, Table};
+use super::runner::{RealisationModel, StopRule, Table};
 use super::tables::{self, ANNUAL_FILE, REALISATIONS_FILE};
 use crate::fatigue::corrosion::{CategoryMigration, Penetration};
 use crate::fatigue::spectrum::ScaledDamage;
@@ -198,5 +198,12 @@ impl RealisationModel for MeasuredModel<'_> {
 
     fn headline(&self, o: &Outcome) -> (f64, Option<f64>) {
         (o.damage.last().copied().unwrap_or(0.0), o.life_y)
+    }
+
+    fn stop_rule(&self) -> Option<StopRule> {
+        self.plan.target_pf_cov.map(|target_cov| StopRule {
+            target_cov,
+            scenario: 0,
+        })
     }
 }

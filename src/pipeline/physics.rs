@@ -24,7 +24,7 @@
 //! is 1 − Πᵢ(1 − pᵢ).
 
 use super::library::Library;
-use super::runner::{RealisationModel, Table};
+use super::runner::{RealisationModel, StopRule, Table};
 use crate::fatigue::corrosion::{
     CategoryMigration, Exposure, Orientation, Penetration, Plate, Response, Section,
 };
@@ -38,8 +38,10 @@ use crate::random::{Purpose, Seeds, StreamRng};
 use crate::sampler::hazard::{HazardModel, StormEvent};
 use crate::sampler::resistance::Resistance;
 use crate::sampler::traffic::TrafficDraw;
+use crate::scene::{StormTimeline, TrafficState};
 use crate::study::Plan;
 use crate::study::lifecycle::Detail;
+use crate::study::vehicles::StormTraffic;
 use crate::{Error, Result};
 use arrow_array::RecordBatch;
 use arrow_schema::ArrowError;
@@ -192,8 +194,9 @@ pub struct Outcome {
     pub states: Vec<Vec<YearState>>,
     /// `[scenario][detail]` true cumulative damage per year.
     pub damage: Vec<Vec<Vec<f64>>>,
-    /// `[detail]` cumulative damage by hurricanes alone in scenario `all`.
-    pub damage_hurricanes: Vec<Vec<f64>>,
+    /// `[detail][source]` cumulative damage per year of scenario `all` by each [`Source`]
+    /// alone (Miner's sum is additive: the three add up to `damage[all][detail]`).
+    pub damage_by_source: Vec<[Vec<f64>; 3]>,
     /// `[scenario][detail, then system]` conditional failure probability per year.
     pub conditional: Vec<Vec<Vec<f64>>>,
     /// `[scenario][detail, then system]` fatigue life (years).
@@ -210,8 +213,10 @@ pub struct PhysicsModel<'a> {
     everyday: Everyday,
     /// Road level of each year (index into the library's road levels).
     road_by_year: Vec<usize>,
-    hazard: HazardModel,
+    /// None: a study without hurricanes.
+    hazard: Option<HazardModel>,
     thresholds: TrafficThresholds,
+    storm_traffic: StormTraffic,
     storms: &'a dyn StormSolver,
     conditional: ConditionalModel,
     factors: Vec<f64>,
@@ -225,26 +230,62 @@ struct Load<'m> {
     crossings: &'m [f64],
     hours: &'m [f64],
     storms: &'m [StormDamage],
-    with_storms: bool,
+    /// Which sources count: `[traffic, everyday wind, hurricanes]`.
+    sources: [bool; 3],
+}
+
+/// The sources of damage, in the order of [`Outcome::damage_by_source`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Source {
+    /// Everyday vehicle crossings (their damage beyond that of the wind they cross in).
+    Traffic = 0,
+    /// Everyday wind on the bridge (the wind-only library cells, per hour).
+    EverydayWind = 1,
+    /// Hurricanes, each solved in time.
+    Hurricanes = 2,
+}
+
+impl Source {
+    pub const ALL: [Source; 3] = [Source::Traffic, Source::EverydayWind, Source::Hurricanes];
+
+    /// The mask of this source alone.
+    fn only(self) -> [bool; 3] {
+        let mut m = [false; 3];
+        m[self as usize] = true;
+        m
+    }
 }
 
 impl AnnualLoad for Load<'_> {
     fn damage(&self, year: u32, k: f64, stage: usize) -> f64 {
         let y = year as usize - 1;
-        let (plus, minus) = &self.everyday.crossing[self.road_by_year[y]][self.detail][stage];
-        let traffic = self.crossings[y] * (plus.damage(k) - minus.damage(k)).max(0.0);
-        let wind = self.hours[y] * self.everyday.wind_hour[self.detail][stage].damage(k);
-        let storms: f64 = if self.with_storms {
-            self.storms
+        let [with_traffic, with_wind, with_storms] = self.sources;
+        let mut total = 0.0;
+        if with_traffic {
+            let (plus, minus) = &self.everyday.crossing[self.road_by_year[y]][self.detail][stage];
+            total += self.crossings[y] * (plus.damage(k) - minus.damage(k)).max(0.0);
+        }
+        if with_wind {
+            total += self.hours[y] * self.everyday.wind_hour[self.detail][stage].damage(k);
+        }
+        if with_storms {
+            total += self
+                .storms
                 .iter()
                 .filter(|s| s.year + 1 == year)
                 .map(|s| s.damage(self.detail, stage, k))
-                .sum()
-        } else {
-            0.0
-        };
-        traffic + wind + storms
+                .sum::<f64>();
+        }
+        total
     }
+}
+
+/// The traffic rules of a storm (METHOD.md §6): wind thresholds of restriction and closure,
+/// and the evacuation and after-storm volumes (`[hurricanes]` and `[vehicles.storm]`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StormRules {
+    pub thresholds: TrafficThresholds,
+    pub traffic: StormTraffic,
 }
 
 impl<'a> PhysicsModel<'a> {
@@ -254,10 +295,14 @@ impl<'a> PhysicsModel<'a> {
         plan: &'a Plan,
         library: &'a Library,
         road_by_year: Vec<usize>,
-        hazard: HazardModel,
-        thresholds: TrafficThresholds,
+        hazard: Option<HazardModel>,
+        rules: StormRules,
         storms: &'a dyn StormSolver,
     ) -> Result<Self> {
+        let StormRules {
+            thresholds,
+            traffic: storm_traffic,
+        } = rules;
         if road_by_year.len() != plan.service_life_y as usize {
             return Err(Error::Usage(format!(
                 "road levels given for {} years, the service life is {}",
@@ -327,6 +372,7 @@ impl<'a> PhysicsModel<'a> {
             road_by_year,
             hazard,
             thresholds,
+            storm_traffic,
             storms,
             conditional,
             factors,
@@ -353,18 +399,26 @@ impl<'a> PhysicsModel<'a> {
         let bins = self.library.layout.wind.bins();
         let mut crossings = vec![[0.0; 3]; bins];
         let mut hours = [0.0; 3];
-        let rate = vehicles_per_day / 86_400.0 * self.plan.traffic.evacuation_factor;
-        for (u, un) in p.mean_speed_mps.iter().zip(&p.normal_speed_mps) {
-            let state = if *u >= self.thresholds.close_mps {
-                2
-            } else if *u >= self.thresholds.restrict_mps {
-                1
-            } else {
-                0
+        // The traffic rules of the crossing command (scene::StormTimeline, METHOD.md §6):
+        // closed and restricted until the wind has dropped for good; evacuation volume before
+        // the closure (or the peak), after-storm volume from it.
+        let timeline = StormTimeline::new(p, self.thresholds);
+        let rate = vehicles_per_day / 86_400.0;
+        for (i, un) in p.normal_speed_mps.iter().enumerate() {
+            let t = p.time_s(i);
+            let state = match timeline.state_at(t) {
+                TrafficState::Open => 0,
+                TrafficState::Restricted => 1,
+                TrafficState::Closed => 2,
             };
             hours[state] += p.dt_s / 3600.0;
+            let factor = if t < timeline.split_s {
+                self.storm_traffic.evacuation_factor
+            } else {
+                self.storm_traffic.after_factor
+            };
             if state < 2 {
-                crossings[self.library.layout.wind.bin_of(*un)][state] += rate * p.dt_s;
+                crossings[self.library.layout.wind.bin_of(*un)][state] += rate * factor * p.dt_s;
             }
         }
         let road = self.road_by_year[(event.year as usize).min(self.road_by_year.len() - 1)];
@@ -416,10 +470,13 @@ impl<'a> PhysicsModel<'a> {
             c.model
                 .sample(&mut self.seeds.stream(index, Purpose::Corrosion))
         });
-        let events = self.hazard.sample(
-            plan.service_life_y,
-            &mut self.seeds.stream(index, Purpose::HurricaneHazard),
-        )?;
+        let events = match &self.hazard {
+            Some(h) => h.sample(
+                plan.service_life_y,
+                &mut self.seeds.stream(index, Purpose::HurricaneHazard),
+            )?,
+            None => Vec::new(),
+        };
         let mut storms = Vec::with_capacity(events.len());
         let mut rows = Vec::with_capacity(events.len());
         for (k, event) in events.iter().enumerate() {
@@ -457,6 +514,23 @@ impl<'a> PhysicsModel<'a> {
             })
             .collect();
 
+        // The annual load of detail d from the given sources, and the true damage path under
+        // it (the resistance's stress-model error and S-N factor applied).
+        let load_of = |detail: usize, sources: [bool; 3]| Load {
+            everyday: &self.everyday,
+            road_by_year: &self.road_by_year,
+            detail,
+            crossings: &crossings,
+            hours: &hours,
+            storms: &storms,
+            sources,
+        };
+        let true_path = |states: &[YearState], load: &Load<'_>, r: &Resistance| {
+            let mut path = vec![0.0; years];
+            cumulative_damage(states, load, r.stress_error, &mut path);
+            path.iter_mut().for_each(|x| *x /= r.sn_factor);
+            path
+        };
         let mut damage = Vec::with_capacity(SCENARIOS.len());
         let mut conditional = Vec::with_capacity(SCENARIOS.len());
         let mut life_y = Vec::with_capacity(SCENARIOS.len());
@@ -472,19 +546,9 @@ impl<'a> PhysicsModel<'a> {
                 } else {
                     &intact
                 };
-                let load = Load {
-                    everyday: &self.everyday,
-                    road_by_year: &self.road_by_year,
-                    detail: d,
-                    crossings: &crossings,
-                    hours: &hours,
-                    storms: &storms,
-                    with_storms: scenario.hurricanes,
-                };
+                let load = load_of(d, [true, true, scenario.hurricanes]);
                 let r = &resistance[d];
-                let mut path = vec![0.0; years];
-                cumulative_damage(st, &load, r.stress_error, &mut path);
-                path.iter_mut().for_each(|x| *x /= r.sn_factor);
+                let path = true_path(st, &load, r);
                 sl.push(fatigue_life_y(&path, r.miner_sum));
                 for (j, &e) in self.factors.iter().enumerate() {
                     cumulative_damage(st, &load, e, &mut nominal[j * years..(j + 1) * years]);
@@ -517,8 +581,13 @@ impl<'a> PhysicsModel<'a> {
             life_y.push(sl);
         }
 
-        // Hurricane damage alone (scenario `all`), and the event rows.
-        let mut damage_hurricanes = vec![vec![0.0; years]; nd];
+        // Damage by source (scenario `all`), and the event rows.
+        let damage_by_source: Vec<[Vec<f64>; 3]> = (0..nd)
+            .map(|d| {
+                let r = &resistance[d];
+                Source::ALL.map(|source| true_path(&states[d], &load_of(d, source.only()), r))
+            })
+            .collect();
         let mut events_out = Vec::with_capacity(rows.len());
         for ((event, response, hours, peak), storm) in rows.iter().zip(&storms) {
             let y = event.year as usize;
@@ -528,9 +597,6 @@ impl<'a> PhysicsModel<'a> {
                     let r = &resistance[d];
                     let inc = storm.damage(d, state.stage, r.stress_error * state.amplification)
                         / r.sn_factor;
-                    for slot in &mut damage_hurricanes[d][y..] {
-                        *slot += inc;
-                    }
                     let spectrum = &response.wind_only[d];
                     (
                         inc,
@@ -558,7 +624,7 @@ impl<'a> PhysicsModel<'a> {
             events: events_out,
             states,
             damage,
-            damage_hurricanes,
+            damage_by_source,
             conditional,
             life_y,
         })
@@ -622,6 +688,15 @@ impl RealisationModel for PhysicsModel<'_> {
                 sums[s * (nd + 1) + d].add(&o.conditional[s][d], failed.into_iter());
             }
         }
+    }
+
+    /// The stop rule judges the series system of scenario `all` (every load and corrosion).
+    fn stop_rule(&self) -> Option<StopRule> {
+        debug_assert_eq!(SCENARIOS[0].name, "all");
+        self.plan.target_pf_cov.map(|target_cov| StopRule {
+            target_cov,
+            scenario: self.detail_names.len(),
+        })
     }
 
     fn headline(&self, outcome: &Realised) -> (f64, Option<f64>) {

@@ -38,7 +38,7 @@ fn dict(name: &str, description: &str) -> Field {
 }
 
 pub fn realisations_schema() -> SchemaRef {
-    Arc::new(Schema::new(vec![
+    let mut fields = vec![
         dimensionless(
             "realisation",
             DataType::UInt64,
@@ -102,6 +102,24 @@ pub fn realisations_schema() -> SchemaRef {
             "Miner damage at the end of the service life (scenario all)",
         ),
         f64_col(
+            "damage_traffic_at_horizon",
+            "1",
+            false,
+            "part of damage_at_horizon caused by everyday vehicle crossings",
+        ),
+        f64_col(
+            "damage_wind_at_horizon",
+            "1",
+            false,
+            "part of damage_at_horizon caused by everyday wind",
+        ),
+        f64_col(
+            "damage_hurricanes_at_horizon",
+            "1",
+            false,
+            "part of damage_at_horizon caused by hurricanes",
+        ),
+        f64_col(
             "fatigue_life_y",
             "y",
             true,
@@ -113,7 +131,21 @@ pub fn realisations_schema() -> SchemaRef {
             false,
             "failure probability of the detail given the load path, at the horizon",
         ),
-    ]))
+    ];
+    // The other scenarios' conditional P_f on the same realisation (common random numbers):
+    // paired differences with `pf_conditional_at_horizon` have small standard errors.
+    fields.extend(SCENARIOS.iter().filter(|s| s.name != "all").map(|s| {
+        f64_col(
+            &format!("pf_conditional_{}_at_horizon", s.name),
+            "1",
+            false,
+            &format!(
+                "failure probability given the load path at the horizon, scenario {}",
+                s.name
+            ),
+        )
+    }));
+    Arc::new(Schema::new(fields))
 }
 
 pub fn annual_schema() -> SchemaRef {
@@ -132,6 +164,18 @@ pub fn annual_schema() -> SchemaRef {
             "1",
             false,
             "cumulative Miner damage at the end of the year (scenario all)",
+        ),
+        f64_col(
+            "damage_traffic",
+            "1",
+            false,
+            "part of the cumulative damage caused by everyday vehicle crossings",
+        ),
+        f64_col(
+            "damage_wind",
+            "1",
+            false,
+            "part of the cumulative damage caused by everyday wind",
         ),
         f64_col(
             "damage_hurricanes",
@@ -262,7 +306,7 @@ pub fn batches(
     let rows = outcomes.len() * nd;
     let mut index = UInt64Builder::with_capacity(rows);
     let mut detail = StringDictionaryBuilder::<UInt16Type>::new();
-    let mut cols: Vec<Float64Builder> = (0..10)
+    let mut cols: Vec<Float64Builder> = (0..13)
         .map(|_| Float64Builder::with_capacity(rows))
         .collect();
     let mut storms = UInt32Builder::with_capacity(rows);
@@ -281,38 +325,51 @@ pub fn batches(
             cols[6].append_value(r.stress_error);
             cols[7].append_value(r.sn_factor);
             cols[8].append_value(o.damage[all][d].last().copied().unwrap_or(0.0));
-            cols[9].append_option(o.life_y[all][d]);
+            for (c, path) in cols[9..12].iter_mut().zip(&o.damage_by_source[d]) {
+                c.append_value(path.last().copied().unwrap_or(0.0));
+            }
+            cols[12].append_option(o.life_y[all][d]);
         }
     }
-    let mut pf = Float64Builder::with_capacity(rows);
+    // `all` first, then the other scenarios in SCENARIOS order (the schema's order).
+    let order: Vec<usize> = std::iter::once(all)
+        .chain((0..SCENARIOS.len()).filter(|&s| s != all))
+        .collect();
+    let mut pf: Vec<Float64Builder> = order
+        .iter()
+        .map(|_| Float64Builder::with_capacity(rows))
+        .collect();
     for o in outcomes {
         for d in 0..nd {
-            pf.append_value(o.conditional[all][d].last().copied().unwrap_or(0.0));
+            for (b, &s) in pf.iter_mut().zip(&order) {
+                b.append_value(o.conditional[s][d].last().copied().unwrap_or(0.0));
+            }
         }
     }
     let mut c = cols
         .into_iter()
         .map(|mut b| Arc::new(b.finish()) as ArrayRef);
-    let mut next = || c.next().expect("ten float columns");
-    let realisations = finish(
-        realisations_schema(),
-        vec![
-            Arc::new(index.finish()),
-            Arc::new(detail.finish()),
-            next(),
-            next(),
-            next(),
-            next(),
-            next(),
-            Arc::new(storms.finish()),
-            next(),
-            next(),
-            next(),
-            next(),
-            next(),
-            Arc::new(pf.finish()),
-        ],
-    )?;
+    let mut next = || c.next().expect("thirteen float columns");
+    let mut columns: Vec<ArrayRef> = vec![
+        Arc::new(index.finish()),
+        Arc::new(detail.finish()),
+        next(),
+        next(),
+        next(),
+        next(),
+        next(),
+        Arc::new(storms.finish()),
+        next(),
+        next(),
+        next(),
+        next(),
+        next(),
+        next(),
+        next(),
+        next(),
+    ];
+    columns.extend(pf.iter_mut().map(|b| Arc::new(b.finish()) as ArrayRef));
+    let realisations = finish(realisations_schema(), columns)?;
 
     let years = outcomes
         .first()
@@ -321,12 +378,13 @@ pub fn batches(
     let mut index = UInt64Builder::with_capacity(rows);
     let mut detail = StringDictionaryBuilder::<UInt16Type>::new();
     let mut year = UInt16Builder::with_capacity(rows);
-    let (mut damage, mut hurricane, mut pen, mut amp) = (
-        Float64Builder::with_capacity(rows),
+    let (mut damage, mut pen, mut amp) = (
         Float64Builder::with_capacity(rows),
         Float64Builder::with_capacity(rows),
         Float64Builder::with_capacity(rows),
     );
+    let mut by_source: [Float64Builder; 3] =
+        std::array::from_fn(|_| Float64Builder::with_capacity(rows));
     let mut curve = StringDictionaryBuilder::<UInt16Type>::new();
     for o in outcomes {
         for d in 0..nd {
@@ -335,7 +393,9 @@ pub fn batches(
                 detail.append(&details[d])?;
                 year.append_value(y as u16 + 1);
                 damage.append_value(o.damage[all][d][y]);
-                hurricane.append_value(o.damage_hurricanes[d][y]);
+                for (b, path) in by_source.iter_mut().zip(&o.damage_by_source[d]) {
+                    b.append_value(path[y]);
+                }
                 pen.append_value(state.penetration_um);
                 amp.append_value(state.amplification);
                 curve.append(&labels[d][state.stage])?;
@@ -349,7 +409,9 @@ pub fn batches(
             Arc::new(detail.finish()),
             Arc::new(year.finish()),
             Arc::new(damage.finish()),
-            Arc::new(hurricane.finish()),
+            Arc::new(by_source[0].finish()),
+            Arc::new(by_source[1].finish()),
+            Arc::new(by_source[2].finish()),
             Arc::new(pen.finish()),
             Arc::new(amp.finish()),
             Arc::new(curve.finish()),

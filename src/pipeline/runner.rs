@@ -29,6 +29,8 @@ pub trait Progress: Sync {
     fn stage_step(&self, _what: &str, _total: u64) {}
     /// The preparatory stage is over.
     fn stage_done(&self) {}
+    /// Something the user should know that is not an error (a cache used or ignored).
+    fn note(&self, _message: &str) {}
 }
 
 /// No progress reporting.
@@ -44,6 +46,8 @@ pub struct RunOptions {
     pub out_dir: PathBuf,
     /// Worker threads (None: rayon's default, one per core).
     pub threads: Option<usize>,
+    /// Folder of the everyday damage library's cache (physics studies); None: no cache.
+    pub library_cache: Option<PathBuf>,
 }
 
 /// Which part of a run to do, and how to treat a run already in the output folder.
@@ -101,6 +105,88 @@ pub trait RealisationModel: Sync {
     fn failure(&self, _outcome: &Self::Outcome) -> Option<String> {
         None
     }
+    /// The study's convergence stop rule, if it has one.
+    fn stop_rule(&self) -> Option<StopRule> {
+        None
+    }
+}
+
+/// Stop a run at the first block k (k ≥ [`StopRule::MIN_BLOCKS`]) at which the realisations of
+/// blocks 0..k give COV = se(P_f)/P_f ≤ `target_cov` at the horizon, with the conditional
+/// estimator of scenario `scenario`. The prefix is judged in block order, so where a run stops
+/// depends on the blocks' contents only: never on threads, timing or restarts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StopRule {
+    pub target_cov: f64,
+    /// Index into [`RealisationModel::scenarios`].
+    pub scenario: usize,
+}
+
+impl StopRule {
+    /// The fewest blocks a stopped run uses: the standard error of one block's estimate is
+    /// itself too uncertain to stop on.
+    pub const MIN_BLOCKS: u64 = 2;
+
+    /// COV of P_f at the horizon from `sums` (infinite while P_f is 0).
+    pub fn cov(&self, sums: &EstimatorSums) -> f64 {
+        let years = sums.failures.len();
+        if years == 0 || sums.realisations < 2 {
+            return f64::INFINITY;
+        }
+        let e = sums.conditional(years - 1);
+        if e.pf > 0.0 {
+            e.pf_se / e.pf
+        } else {
+            f64::INFINITY
+        }
+    }
+}
+
+/// Where a run with a stop rule stopped.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stopped {
+    /// Blocks (from 0) whose realisations the results use.
+    pub blocks: u64,
+    pub cov: f64,
+    pub target_cov: f64,
+}
+
+/// The running prefix of block sums that a [`StopRule`] judges.
+struct Prefix {
+    rule: StopRule,
+    next: u64,
+    sums: EstimatorSums,
+    waiting: std::collections::BTreeMap<u64, EstimatorSums>,
+}
+
+impl Prefix {
+    fn new(rule: StopRule, years: usize) -> Self {
+        Self {
+            rule,
+            next: 0,
+            sums: EstimatorSums::new(years),
+            waiting: Default::default(),
+        }
+    }
+
+    /// Add block `block`'s sums (of the rule's scenario); Some when the prefix now meets the
+    /// rule.
+    fn add(&mut self, block: u64, sums: EstimatorSums) -> Option<Stopped> {
+        self.waiting.insert(block, sums);
+        while let Some(s) = self.waiting.remove(&self.next) {
+            self.sums.merge(&s);
+            self.next += 1;
+            let cov = self.rule.cov(&self.sums);
+            if self.next >= StopRule::MIN_BLOCKS && cov <= self.rule.target_cov {
+                return Some(Stopped {
+                    blocks: self.next,
+                    cov,
+                    target_cov: self.rule.target_cov,
+                });
+            }
+        }
+        None
+    }
 }
 
 /// What a run produced, for the command's summary.
@@ -118,6 +204,8 @@ pub struct RunSummary {
     pub blocks: u64,
     pub blocks_resumed: u64,
     pub seconds: f64,
+    /// Where the stop rule stopped the run (None: every block was run).
+    pub stopped: Option<Stopped>,
 }
 
 impl RunSummary {
@@ -180,6 +268,11 @@ pub fn run_model_with<M: RealisationModel>(
     let results = assemble::result_files(&identity);
     let dir = &options.out_dir;
     let shard = orchestration.shard;
+    if shard.is_some() && model.stop_rule().is_some() {
+        return Err(Error::Usage(
+            "a study with a convergence stop rule ([study] target_pf_cov) decides its blocks in order in one process: run it without --shard, or give a fixed number of realisations and leave target_pf_cov out".into(),
+        ));
+    }
     let (mut folder, done) = if orchestration.resume {
         match RunFolder::resume(dir, &identity, shard, &results)? {
             Opened::Complete { files } => return Ok(RunOutcome::AlreadyComplete { files }),
@@ -208,7 +301,7 @@ pub fn run_model_with<M: RealisationModel>(
         )?)),
         Some(shard) => {
             let blocks = folder.manifest().blocks();
-            compute(model, &folder, &done, options.threads, progress)?;
+            compute(model, &folder, &done, options.threads, progress, None)?;
             folder.mark_blocks_done()?;
             Ok(RunOutcome::Shard(ShardSummary {
                 shard,
@@ -254,27 +347,61 @@ fn whole<M: RealisationModel>(
     progress: &dyn Progress,
     start: Instant,
 ) -> Result<RunSummary> {
-    compute(model, &folder, done, options.threads, progress)?;
+    let rule = model.stop_rule();
+    let stopped = compute(model, &folder, done, options.threads, progress, rule)?;
     let identity = folder.manifest().identity.clone();
-    let sources = vec![folder.dir(); identity.layout().blocks() as usize];
-    let mut summary = assemble::assemble(folder.dir(), &identity, &sources)?;
+    let used = stopped.map_or(identity.layout().blocks(), |s| s.blocks);
+    let sources = vec![folder.dir(); used as usize];
+    let note = stopped.map(|s| {
+        let r = identity.layout().realisations_of(0..s.blocks);
+        format!(
+            "stopped after {} blocks ({} of at most {} realisations): COV(P_f at the horizon) {:.4} <= {}",
+            s.blocks, r.end, identity.realisations, s.cov, s.target_cov
+        )
+    });
+    let mut summary = assemble::assemble(folder.dir(), &identity, &sources, note.as_deref())?;
     folder.mark_assembled(&summary.files)?;
-    summary.blocks_resumed = done.len() as u64;
+    summary.blocks_resumed = done.iter().filter(|&&b| b < used).count() as u64;
+    summary.stopped = stopped;
     summary.seconds = start.elapsed().as_secs_f64();
     Ok(summary)
 }
 
 /// Compute and store every block of the folder's slice that is not in `done`. Block k + 1 is
 /// computed (all threads) while block k is reduced and written (one thread, then it joins).
+/// With a stop rule, blocks are judged in order as they finish (the finished ones of an
+/// earlier process first) and the work ends at the first block that meets it: the block
+/// being computed then is dropped, never stored.
 fn compute<M: RealisationModel>(
     model: &M,
     folder: &RunFolder,
     done: &[u64],
     threads: Option<usize>,
     progress: &dyn Progress,
-) -> Result<()> {
+    rule: Option<StopRule>,
+) -> Result<Option<Stopped>> {
     let manifest = folder.manifest();
-    let layout = manifest.identity.layout();
+    let identity = &manifest.identity;
+    let layout = identity.layout();
+    let mut prefix = rule.map(|r| Prefix::new(r, identity.years));
+    if let Some(p) = prefix.as_mut() {
+        let mut finished = done.to_vec();
+        finished.sort_unstable();
+        for b in finished {
+            let record =
+                super::blocks::read_record(folder.dir(), b, identity)?.ok_or_else(|| {
+                    super::blocks::RunFolderError::Corrupt {
+                        path: super::blocks::record_path(folder.dir(), b),
+                        reason: format!("block {b} is not finished"),
+                    }
+                })?;
+            if let Some(stopped) = p.add(b, record.sums[p.rule.scenario].clone()) {
+                let r = layout.realisations_of(0..stopped.blocks);
+                progress.advance(r.end - r.start);
+                return Ok(Some(stopped));
+            }
+        }
+    }
     let todo: Vec<u64> = manifest.blocks().filter(|b| !done.contains(b)).collect();
     let resumed: u64 = done
         .iter()
@@ -287,7 +414,7 @@ fn compute<M: RealisationModel>(
         progress.advance(resumed);
     }
     if todo.is_empty() {
-        return Ok(());
+        return Ok(None);
     }
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(t) = threads {
@@ -307,7 +434,7 @@ fn compute<M: RealisationModel>(
             .map(|i| model.realise(i))
             .collect()
     };
-    let store = |block: u64, outcomes: Vec<M::Outcome>| -> Result<()> {
+    let store = |block: u64, outcomes: Vec<M::Outcome>| -> Result<EstimatorSums> {
         if let Some(message) = outcomes.iter().find_map(|o| model.failure(o)) {
             return Err(Error::Realisation(message));
         }
@@ -333,6 +460,7 @@ fn compute<M: RealisationModel>(
             )))
             .into());
         }
+        let judged = sums[rule.map_or(0, |r| r.scenario)].clone();
         let record = BlockRecord {
             block,
             realisations: layout.realisations_of(block..block + 1),
@@ -343,18 +471,27 @@ fn compute<M: RealisationModel>(
         };
         folder.write_block(&record, &batches)?;
         progress.advance(outcomes.len() as u64);
-        Ok(())
+        Ok(judged)
     };
     pool.install(|| {
         let mut pending: Option<(u64, Vec<M::Outcome>)> = None;
         for next in todo.iter().copied().map(Some).chain([None]) {
             let (stored, computed) = rayon::join(
-                || pending.take().map_or(Ok(()), |(b, o)| store(b, o)),
+                || {
+                    pending
+                        .take()
+                        .map(|(b, o)| store(b, o).map(|s| (b, s)))
+                        .transpose()
+                },
                 || next.map(|b| (b, realise(b))),
             );
-            stored?;
+            if let (Some((b, sums)), Some(p)) = (stored?, prefix.as_mut())
+                && let Some(stopped) = p.add(b, sums)
+            {
+                return Ok(Some(stopped));
+            }
             pending = computed;
         }
-        Ok(())
+        Ok(None)
     })
 }

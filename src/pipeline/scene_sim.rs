@@ -114,8 +114,9 @@ impl StressSink for SpectrumSink {
 /// The library's and the storms' simulations on one scene.
 pub struct SceneSimulator<'s> {
     scene: &'s Scene,
-    /// One stationary wind state per wind bin (its centre speed), factorised once.
-    fields: Vec<StationaryField>,
+    /// One stationary wind state per wind bin (its centre speed), factorised once; None for
+    /// a bin at 0 m/s (still air).
+    fields: Vec<Option<StationaryField>>,
     /// One road generator per road level.
     roads: Vec<RoadSynthesizer>,
     /// Deck detail index of each study detail (the spectra are returned in study order).
@@ -153,7 +154,11 @@ impl<'s> SceneSimulator<'s> {
             .wind
             .centres_mps
             .iter()
-            .map(|&u| scene.stationary_field(u, record_s, WindSide::TowardPositiveY))
+            .map(|&u| {
+                (u > 0.0)
+                    .then(|| scene.stationary_field(u, record_s, WindSide::TowardPositiveY))
+                    .transpose()
+            })
             .collect::<Result<Vec<_>>>()?;
         let roads = layout
             .roads
@@ -174,7 +179,7 @@ impl<'s> SceneSimulator<'s> {
         &self,
         runs: &[crate::dynamics::VehicleRun<'_>],
         roads: &[crate::dynamics::RoadTrack],
-        record: &crate::scene::WindRecord,
+        record: Option<&crate::scene::WindRecord>,
         t0_s: f64,
         duration_s: f64,
     ) -> Result<(Vec<Spectrum>, u64)> {
@@ -182,7 +187,7 @@ impl<'s> SceneSimulator<'s> {
         let report = self.scene.solve(
             runs,
             roads,
-            Some(record),
+            record,
             t0_s,
             duration_s,
             SolverOptions::default(),
@@ -238,6 +243,11 @@ impl<'s> SceneSimulator<'s> {
         Ok(cell.get())
     }
 
+    /// The (empty) spectra of a bridge at rest.
+    fn still(&self) -> Vec<Spectrum> {
+        self.in_study_order(SpectrumSink::new(self.scene.deck.details()).finish())
+    }
+
     fn in_study_order(&self, mut spectra: Vec<Spectrum>) -> Vec<Spectrum> {
         self.order
             .iter()
@@ -283,7 +293,6 @@ impl Simulator for SceneSimulator<'_> {
         let synth = &self.roads[cell.road];
         let mut road_ws: RoadWorkspace = synth.workspace();
         let roads = scene.sample_roads(Some((synth, &mut road_ws)), rng)?;
-        let field = &self.fields[cell.wind_bin];
         let run = scene.single_run(
             &vehicle,
             class.curves.as_ref(),
@@ -292,11 +301,22 @@ impl Simulator for SceneSimulator<'_> {
             scene.approach_m / speed,
         )?;
         let (t0, t1) = scene.trip_span(&run);
+        let Some(field) = &self.fields[cell.wind_bin] else {
+            // Still air: the bridge without the vehicle does not move.
+            let (with_vehicle, steps) = self.solve_record(&[run], &roads, None, t0, t1 - t0)?;
+            return Ok(CrossingSample {
+                with_vehicle,
+                wind_alone: self.still(),
+                duration_s: t1 - t0,
+                steps,
+            });
+        };
         let mut record = field.record();
         let mut ws = field.workspace();
         field.sample_into(t0, rng, &mut ws, &mut record)?;
-        let (with_vehicle, steps_a) = self.solve_record(&[run], &roads, &record, t0, t1 - t0)?;
-        let (wind_alone, steps_b) = self.solve_record(&[], &roads, &record, t0, t1 - t0)?;
+        let (with_vehicle, steps_a) =
+            self.solve_record(&[run], &roads, Some(&record), t0, t1 - t0)?;
+        let (wind_alone, steps_b) = self.solve_record(&[], &roads, Some(&record), t0, t1 - t0)?;
         Ok(CrossingSample {
             with_vehicle,
             wind_alone,
@@ -311,9 +331,13 @@ impl Simulator for SceneSimulator<'_> {
         duration_s: f64,
         rng: &mut StreamRng,
     ) -> Result<(Vec<Spectrum>, u64)> {
+        if wind_mps == 0.0 {
+            return Ok((self.still(), 0));
+        }
         let field = self
             .fields
             .iter()
+            .flatten()
             .find(|f| f.speed_mps == wind_mps)
             .ok_or_else(|| {
                 Error::Usage(format!("no wind state at {wind_mps} m/s in the library"))
@@ -321,7 +345,7 @@ impl Simulator for SceneSimulator<'_> {
         let mut record = field.record();
         let mut ws = field.workspace();
         field.sample_into(0.0, rng, &mut ws, &mut record)?;
-        self.solve_record(&[], &[], &record, 0.0, duration_s)
+        self.solve_record(&[], &[], Some(&record), 0.0, duration_s)
     }
 }
 

@@ -249,10 +249,10 @@ fn default_passage_h() -> f64 {
     8.0
 }
 fn default_restrict() -> f64 {
-    15.6
+    crate::fields::hurricane::TrafficThresholds::default().restrict_mps
 }
 fn default_close() -> f64 {
-    17.9
+    crate::fields::hurricane::TrafficThresholds::default().close_mps
 }
 
 /// `[road]`: roughness, tracks, fault, deterioration.

@@ -66,14 +66,120 @@ pub enum StudyError {
     },
 }
 
-/// Read and parse a study file into its raw schema, naming the key path of any error.
+/// Read and parse a study file into its raw schema, naming the key path of any error. A study
+/// that `extends` another is composed first ([`compose`]); the text returned is then the
+/// composed study, so that the output metadata holds everything the run used.
 pub fn load_raw(path: &Path) -> Result<(RawStudy, String), StudyError> {
+    let text = compose(path, 0)?;
+    let raw = parse_raw(path, &text)?;
+    Ok((raw, text))
+}
+
+/// Longest chain of `extends`.
+pub const MAX_EXTENDS_DEPTH: usize = 8;
+
+/// A companion study: `extends = "base.toml"` (relative to this file's folder) takes every
+/// section of the base; `remove = ["hurricanes", "wind.everyday"]` deletes tables or keys of
+/// the base by their dotted paths (each must exist: a misspelt name is an error, never a
+/// silent no-op); then this file's tables are merged in, key by key (tables recursively,
+/// values and arrays replacing the base's). Data-file paths resolve against the folder of the
+/// file being run, so a companion lives next to its base. A study without `extends` is read
+/// as written (its text is returned unchanged).
+pub fn compose(path: &Path, depth: usize) -> Result<String, StudyError> {
     let text = std::fs::read_to_string(path).map_err(|source| StudyError::Unreadable {
         path: path.to_path_buf(),
         source,
     })?;
-    let raw = parse_raw(path, &text)?;
-    Ok((raw, text))
+    let parse_error = |key: &str, message: String| StudyError::Parse {
+        path: path.to_path_buf(),
+        key: key.into(),
+        message,
+    };
+    let mut table: toml::Table =
+        toml::from_str(&text).map_err(|e| parse_error("(file)", one_line(&e.to_string())))?;
+    let Some(base) = table.remove("extends") else {
+        if table.contains_key("remove") {
+            return Err(parse_error(
+                "remove",
+                "`remove` needs `extends` (it deletes parts of the study extended)".into(),
+            ));
+        }
+        return Ok(text);
+    };
+    let invalid = |key: &str, value: String, allowed: &str| StudyError::Invalid {
+        path: path.to_path_buf(),
+        key: key.into(),
+        value,
+        allowed: allowed.into(),
+    };
+    let Some(base_name) = base.as_str() else {
+        return Err(invalid(
+            "extends",
+            base.to_string(),
+            "the path of the study extended, a string",
+        ));
+    };
+    if depth >= MAX_EXTENDS_DEPTH {
+        return Err(invalid(
+            "extends",
+            format!("\"{base_name}\""),
+            "at most 8 studies deep (is there a cycle?)",
+        ));
+    }
+    let base_path = path.parent().unwrap_or(Path::new(".")).join(base_name);
+    let base_text = compose(&base_path, depth + 1)?;
+    let mut composed: toml::Table = toml::from_str(&base_text).map_err(|e| StudyError::Parse {
+        path: base_path.clone(),
+        key: "(file)".into(),
+        message: one_line(&e.to_string()),
+    })?;
+    if let Some(list) = table.remove("remove") {
+        let names: Vec<&str> = list
+            .as_array()
+            .map(|a| a.iter().filter_map(toml::Value::as_str).collect())
+            .filter(|v: &Vec<&str>| v.len() == list.as_array().map_or(0, Vec::len))
+            .ok_or_else(|| {
+                invalid(
+                    "remove",
+                    list.to_string(),
+                    "a list of dotted names of tables or keys, e.g. [\"hurricanes\", \"wind.everyday\"]",
+                )
+            })?;
+        for name in names {
+            if !remove_path(&mut composed, name) {
+                return Err(invalid(
+                    "remove",
+                    format!("\"{name}\""),
+                    &format!("not a table or key of {}", base_path.display()),
+                ));
+            }
+        }
+    }
+    merge_tables(&mut composed, table);
+    toml::to_string(&composed).map_err(|e| parse_error("(composed study)", e.to_string()))
+}
+
+/// Delete the table or key at a dotted path; false if there is none.
+fn remove_path(table: &mut toml::Table, dotted: &str) -> bool {
+    match dotted.split_once('.') {
+        None => table.remove(dotted).is_some(),
+        Some((head, rest)) => table
+            .get_mut(head)
+            .and_then(toml::Value::as_table_mut)
+            .is_some_and(|t| remove_path(t, rest)),
+    }
+}
+
+/// Merge `over` into `base`: tables recursively, anything else replaced.
+fn merge_tables(base: &mut toml::Table, over: toml::Table) {
+    for (key, value) in over {
+        match (base.get_mut(&key), value) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge_tables(b, o),
+            (_, v) => {
+                base.insert(key, v);
+            }
+        }
+    }
 }
 
 /// Parse study text (for tests and for `check` on a string).

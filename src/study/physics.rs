@@ -15,18 +15,16 @@ pub struct RawLibrary {
     #[serde(default)]
     pub speed_bins: Option<u32>,
     /// Edges of the everyday wind-speed bins: mean speed normal to the deck at deck height
-    /// (m/s), ascending from 0; the last edge must reach the closure speed.
-    pub wind_bin_edges_mps: Vec<f64>,
+    /// (m/s), ascending from 0; the last edge must reach the closure speed. Needed with an
+    /// everyday climate `[wind.everyday]`; without one the bridge stands in still air.
+    #[serde(default)]
+    pub wind_bin_edges_mps: Option<Vec<f64>>,
     /// Length of one wind-only record (s, default 600).
     #[serde(default)]
     pub wind_record_s: Option<f64>,
     /// Wind-only records per wind bin (default 4).
     #[serde(default)]
     pub wind_samples: Option<u32>,
-    /// Target coefficient of variation of P_f at the horizon: run blocks of realisations until it
-    /// is reached (or the study's `realisations`, the maximum, are done).
-    #[serde(default)]
-    pub target_pf_cov: Option<f64>,
 }
 
 /// The resolved library settings.
@@ -34,10 +32,10 @@ pub struct RawLibrary {
 pub struct LibrarySettings {
     pub samples_per_cell: u32,
     pub speed_bins: u32,
+    /// Empty when the study has no everyday wind (one calm bin; exposure.rs).
     pub wind_bin_edges_mps: Vec<f64>,
     pub wind_record_s: f64,
     pub wind_samples: u32,
-    pub target_pf_cov: Option<f64>,
 }
 
 /// What the physics-driven study adds to a plan: the library settings and the raw study, from
@@ -49,13 +47,13 @@ pub struct PhysicsPlan {
 }
 
 pub fn resolve_library(raw: &RawLibrary, ctx: &Ctx) -> Result<LibrarySettings, StudyError> {
-    let edges = &raw.wind_bin_edges_mps;
-    if edges.len() < 2 {
+    let edges = raw.wind_bin_edges_mps.as_deref().unwrap_or_default();
+    if raw.wind_bin_edges_mps.is_some() && edges.len() < 2 {
         return Err(ctx
             .at("wind_bin_edges_mps")
             .inconsistent("at least two edges (one bin) are needed"));
     }
-    if edges[0] != 0.0 {
+    if edges.first().is_some_and(|&e| e != 0.0) {
         return Err(ctx
             .at("wind_bin_edges_mps")
             .invalid(edges[0], "the first edge must be 0"));
@@ -77,7 +75,7 @@ pub fn resolve_library(raw: &RawLibrary, ctx: &Ctx) -> Result<LibrarySettings, S
         speed_bins: ctx
             .at("speed_bins")
             .within_int(raw.speed_bins.unwrap_or(2), 1, 20)?,
-        wind_bin_edges_mps: edges.clone(),
+        wind_bin_edges_mps: edges.to_vec(),
         wind_record_s: ctx.at("wind_record_s").within(
             raw.wind_record_s.unwrap_or(600.0),
             10.0,
@@ -86,9 +84,5 @@ pub fn resolve_library(raw: &RawLibrary, ctx: &Ctx) -> Result<LibrarySettings, S
         wind_samples: ctx
             .at("wind_samples")
             .within_int(raw.wind_samples.unwrap_or(4), 1, 1000)?,
-        target_pf_cov: raw
-            .target_pf_cov
-            .map(|c| ctx.at("target_pf_cov").within(c, 1e-4, 1.0))
-            .transpose()?,
     })
 }

@@ -39,6 +39,9 @@ pub struct Plan {
     pub description: Option<String>,
     pub seed: u64,
     pub realisations: u64,
+    /// Convergence stop rule: the run stops at the first block whose prefix gives
+    /// COV(P_f at the horizon) ≤ this; `realisations` is then the maximum.
+    pub target_pf_cov: Option<f64>,
     pub service_life_y: u32,
     pub details: Vec<Detail>,
     pub resistance: ResistanceModel,
@@ -77,6 +80,11 @@ impl Plan {
             1,
             MAX_SERVICE_LIFE_Y,
         )?;
+        let target_pf_cov = raw
+            .study
+            .target_pf_cov
+            .map(|c| study.at("target_pf_cov").within(c, 1e-4, 1.0))
+            .transpose()?;
         if raw.study.name.trim().is_empty() {
             return Err(study
                 .at("name")
@@ -150,6 +158,15 @@ impl Plan {
                     "a study with a [bridge] simulates every vehicle class of [vehicles]: give `adt_per_day` (all vehicles)",
                 ));
             }
+            if raw
+                .traffic
+                .as_ref()
+                .is_some_and(|t| t.evacuation_factor.is_some())
+            {
+                return Err(ctx.at("traffic").at("evacuation_factor").inconsistent(
+                    "a study with a [bridge] takes its storm traffic from [vehicles.storm] (evacuation_factor, after_factor), as the crossing command does: move it there",
+                ));
+            }
             if corrosion.as_ref().is_some_and(|c| c.section.is_some()) {
                 return Err(ctx.at("corrosion").at("section").inconsistent(
                     "with a [bridge], each [[detail]] gives its own corroded_thickness_mm and corroded_faces",
@@ -219,6 +236,7 @@ impl Plan {
             description: raw.study.description.clone(),
             seed: overrides.seed.unwrap_or(raw.study.seed),
             realisations,
+            target_pf_cov,
             service_life_y,
             details,
             resistance,
@@ -236,7 +254,18 @@ impl Plan {
             let _ = writeln!(s, "             {d}");
         }
         let _ = writeln!(s, "seed         {}", self.seed);
-        let _ = writeln!(s, "realisations {}", self.realisations);
+        match self.target_pf_cov {
+            Some(c) => {
+                let _ = writeln!(
+                    s,
+                    "realisations until COV(P_f at the horizon) ≤ {c}, at most {}",
+                    self.realisations
+                );
+            }
+            None => {
+                let _ = writeln!(s, "realisations {}", self.realisations);
+            }
+        }
         let _ = writeln!(s, "service life {} years", self.service_life_y);
         for d in &self.details {
             let thinning = d
@@ -268,7 +297,7 @@ impl Plan {
         };
         let _ = writeln!(
             s,
-            "traffic      {what} {} {unit}/day, growth {} per year ({:?}), lane fraction {}, {} days/year{}, evacuation ×{}",
+            "traffic      {what} {} {unit}/day, growth {} per year ({:?}), lane fraction {}, {} days/year{}{}",
             t.vehicles_per_day.describe(),
             t.growth_rate_per_y.describe(),
             t.growth,
@@ -277,23 +306,28 @@ impl Plan {
             t.cap_per_day
                 .map(|c| format!(", capped at {c} {unit}/day"))
                 .unwrap_or_default(),
-            t.evacuation_factor
+            match self.kind {
+                // A physics study's storm traffic is [vehicles.storm]'s.
+                StudyKind::Physics(_) => String::new(),
+                StudyKind::Measured(_) => format!(", evacuation ×{}", t.evacuation_factor),
+            }
         );
         match &self.kind {
             StudyKind::Measured(spectra) => self.describe_spectra(spectra, &mut s),
             StudyKind::Physics(p) => {
                 let l = &p.library;
+                let wind = if l.wind_bin_edges_mps.is_empty() {
+                    "still air (no [wind.everyday])".to_string()
+                } else {
+                    format!(
+                        "wind bins {:?} m/s, {} wind records of {} s per bin",
+                        l.wind_bin_edges_mps, l.wind_samples, l.wind_record_s
+                    )
+                };
                 let _ = writeln!(
                     s,
-                    "library      {} crossings per cell, {} speed bins per class, wind bins {:?} m/s, {} wind records of {} s per bin{}",
-                    l.samples_per_cell,
-                    l.speed_bins,
-                    l.wind_bin_edges_mps,
-                    l.wind_samples,
-                    l.wind_record_s,
-                    l.target_pf_cov
-                        .map(|c| format!(", stop at COV(P_f) {c}"))
-                        .unwrap_or_default()
+                    "library      {} crossings per cell, {} speed bins per class, {wind}",
+                    l.samples_per_cell, l.speed_bins,
                 );
             }
         }

@@ -55,8 +55,12 @@ pub struct RawStudyMeta {
     pub description: Option<String>,
     /// Study seed: every random stream derives from it.
     pub seed: u64,
-    /// Number of Monte Carlo realisations.
+    /// Number of Monte Carlo realisations; with `target_pf_cov`, the most the run may use.
     pub realisations: u64,
     /// Service life (horizon) in years.
     pub service_life_y: u32,
+    /// Convergence stop rule: stop after the first block at which the coefficient of variation
+    /// of P_f at the horizon (conditional estimator, headline quantity) is at most this.
+    #[serde(default)]
+    pub target_pf_cov: Option<f64>,
 }

@@ -1,0 +1,130 @@
+//! The everyday damage library cached on disk (issue #6), keyed by the hash of everything its
+//! samples depend on, so that a second run of a study, or of a study that differs only in what
+//! the library does not see (realisations, traffic volume, resistance, corrosion, S-N curves,
+//! the hurricane hazard), skips the library's simulations.
+//!
+//! **Key**: xxHash64 of the cache format, the crate version, the seed, the service life (road
+//! levels), the study's detail names in order and the study's `[bridge]`, `[aero]`, `[wind]`,
+//! `[road]`, `[vehicles]`, `[site]`, `[library]` and `[hurricanes]` `restrict_mps`/`close_mps`
+//! (the traffic states of the wind bins) as written in the composed study.
+//!
+//! **Content**: the simulated samples of every cell ([`Samples`]), as JSON (f64 written in
+//! shortest round-trip form, so the numbers read back are the numbers written: a library
+//! reduced from the cache is identical to a freshly simulated one). A file that does not
+//! read, or whose key or shape does not match, is ignored and replaced, and the run says so.
+//! Writes are atomic (temporary file, then rename).
+
+use super::blocks::digest;
+use super::library::{BuildSettings, Samples};
+use crate::output::{AtomicFile, OutputError};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Bumped whenever the samples' meaning or format changes.
+const FORMAT: u32 = 1;
+
+/// The study sections the samples depend on (module doc).
+const SECTIONS: [&str; 7] = [
+    "bridge", "aero", "wind", "road", "vehicles", "site", "library",
+];
+
+#[derive(serde::Deserialize)]
+struct Stored {
+    key: String,
+    samples: Samples,
+}
+
+#[derive(serde::Serialize)]
+struct StoredRef<'a> {
+    key: &'a str,
+    samples: &'a Samples,
+}
+
+/// The cache key of a physics study's library (module doc).
+pub fn key(study_text: &str, seed: u64, service_life_y: u32, details: &[String]) -> String {
+    let table: toml::Table = toml::from_str(study_text).unwrap_or_default();
+    let mut parts = serde_json::Map::new();
+    for s in SECTIONS {
+        let v = table
+            .get(s)
+            .and_then(|v| serde_json::to_value(v).ok())
+            .unwrap_or(serde_json::Value::Null);
+        parts.insert(s.into(), v);
+    }
+    let thresholds = table.get("hurricanes").and_then(|h| h.as_table()).map(|h| {
+        [h.get("restrict_mps"), h.get("close_mps")]
+            .map(|v| v.map(|v| v.to_string()).unwrap_or_default())
+    });
+    let id = serde_json::json!({
+        "format": FORMAT,
+        "crate": env!("CARGO_PKG_VERSION"),
+        "seed": seed,
+        "service_life_y": service_life_y,
+        "details": details,
+        "sections": parts,
+        "thresholds": thresholds,
+    });
+    digest(id.to_string().as_bytes())
+}
+
+/// The file of `key` in the cache folder `dir`.
+pub fn path(dir: &Path, key: &str) -> PathBuf {
+    dir.join(format!("library-{key}.json"))
+}
+
+/// What [`load`] found.
+pub enum Lookup {
+    Hit(Samples),
+    Miss,
+    /// A file was there but unusable: why (it will be replaced).
+    Unusable(String),
+}
+
+/// The cached samples of `key`, if a usable file holds them for `cells` × `settings`.
+pub fn load(
+    dir: &Path,
+    key: &str,
+    cells: usize,
+    wind_bins: usize,
+    settings: BuildSettings,
+) -> Lookup {
+    let p = path(dir, key);
+    let bytes = match std::fs::read(&p) {
+        Ok(b) => b,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Lookup::Miss,
+        Err(e) => return Lookup::Unusable(format!("{}: {e}", p.display())),
+    };
+    match serde_json::from_slice::<Stored>(&bytes) {
+        Err(e) => Lookup::Unusable(format!("{}: {e}", p.display())),
+        Ok(s) if s.key != key => Lookup::Unusable(format!(
+            "{}: it holds library {}, not {key}",
+            p.display(),
+            s.key
+        )),
+        Ok(s) if !s.samples.fits(cells, wind_bins, settings) => Lookup::Unusable(format!(
+            "{}: its samples do not fit the library's cells",
+            p.display()
+        )),
+        Ok(s) => Lookup::Hit(s.samples),
+    }
+}
+
+/// Store `samples` under `key` in `dir` (created if needed), atomically.
+pub fn store(dir: &Path, key: &str, samples: &Samples) -> Result<PathBuf, OutputError> {
+    std::fs::create_dir_all(dir).map_err(|source| OutputError::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let p = path(dir, key);
+    let stored = StoredRef { key, samples };
+    let bytes = serde_json::to_vec(&stored).map_err(|e| OutputError::Io {
+        path: p.clone(),
+        source: std::io::Error::other(e),
+    })?;
+    let mut file = AtomicFile::create(&p)?;
+    file.write_all(&bytes).map_err(|source| OutputError::Io {
+        path: p.clone(),
+        source,
+    })?;
+    file.commit()
+}
