@@ -6,8 +6,9 @@
 //!   quasi-steady self-excited terms mode by mode, Baker wind on the truck). Target ≥ 200 000
 //!   steps/s.
 //! * `hurricane_8h_wind_only_40_modes`: an 8-hour passage with Ū(t) rising to 40 m/s and back,
-//!   modal wind forces given on a 0.25 s grid, 40 modes, exact-recurrence solver at its
-//!   default step (T_min/20 = 1/60 s, 1.73 M steps). Target: solver + synthesis < 0.25 s.
+//!   modal wind forces given on a 0.25 s grid, 40 modes, exact-recurrence solver at 20 and at
+//!   8 steps per period of the highest mode (the default; 15 and 6 sub-steps per 0.25 s,
+//!   1.73 M and 0.69 M steps). Target: solver + synthesis < 0.25 s.
 //!
 //! * `hurricane_8h_modal_synthesis_40_modes`: issue #5's case, an 8-hour hurricane passage with
 //!   the bridge closed (wind only), 40 modes, synthesis included. The deck is the synthetic
@@ -17,6 +18,8 @@
 //!   section; the forces Q = Φᵀ F are synthesised in modal coordinates
 //!   (`HurricaneForcing`, built once per study and excluded), then solved by
 //!   `solve_modal_passage`. `synthesis` is the forcing alone. Target: full < 0.25 s.
+//!   `damage_convergence` prints the rainflow Miner sums against the solver step (the table
+//!   in `PassageOptions`' doc).
 //! * `fryba_moving_force_20_modes`: the moving force of tests/dynamics_fryba.rs (α = 0.5), for
 //!   the comparison with OpenSees (scripts/opensees_moving_load.py).
 //!
@@ -32,7 +35,7 @@ use stormlife::aero::{
 };
 use stormlife::dynamics::oracle::{gaussian_process, synthetic_cable_stayed_deck};
 use stormlife::dynamics::{
-    CoupledSolver, DeckAero, ForcingSettings, HurricaneForcing, ModalPassage, ModalWind,
+    CoupledSolver, DeckAero, ForcingSettings, HurricaneForcing, MinerSums, ModalPassage, ModalWind,
     PassageOptions, RoadTrack, SolverOptions, StressSink, VehicleRun, WindInput,
     solve_modal_passage, solve_passage,
 };
@@ -254,14 +257,14 @@ fn hurricane(c: &mut Criterion) {
     let mut group = c.benchmark_group("hurricane_8h_wind_only_40_modes");
     group.sample_size(10);
     for (name, spp) in [
-        ("default_20_steps_per_period", 20.0),
-        ("10_steps_per_period", 10.0),
+        ("20_steps_per_period", 20.0),
+        ("default_8_steps_per_period", 8.0),
     ] {
         let options = PassageOptions {
             steps_per_period: spp,
             ..PassageOptions::default()
         };
-        let steps = (duration * 3.0 * spp) as u64;
+        let steps = (duration * 4.0 * (0.75 * spp).ceil()) as u64;
         on_cpu(&format!("hurricane_8h/{name}"), 3, steps, || {
             let mut sink = Extremes(vec![0.0; 3]);
             solve_passage(&deck, &aero, &modal, 0.0, duration, options, &mut sink).unwrap();
@@ -339,7 +342,18 @@ fn hurricane_modal(c: &mut Criterion) {
         options: PassageOptions::default(),
     };
     let mut ws = forcing.passage_workspace();
-    let solver_steps = (8.0 * 3600.0 * 3.0 * 20.0) as u64;
+    let solver_steps = {
+        let mut rng = stream(4, 0, Purpose::HurricaneField, 0);
+        let mut sink = Extremes(vec![0.0; 3]);
+        let r = solve_modal_passage(&setup, &passage, &mut rng, &mut ws, &mut sink).unwrap();
+        eprintln!(
+            "hurricane_8h_modal: solver Δt = {:.5} s (0.25 s / {:.0}), {} aero refreshes",
+            r.dt_s,
+            dt / r.dt_s,
+            r.aero_refreshes
+        );
+        r.steps
+    };
     let mut group = c.benchmark_group("hurricane_8h_modal_synthesis_40_modes");
     group.sample_size(10);
     on_cpu("hurricane_8h_modal/full", 3, solver_steps, || {
@@ -379,10 +393,11 @@ fn hurricane_modal(c: &mut Criterion) {
     });
     group.finish();
     // The trade-offs (on-CPU only): coarser speed nodes (Lagrange r = 2, S̃_X within 4.3 %),
-    // one uniformly modulated synthesis (METHOD.md §5), and the solver at 10 steps per period.
+    // one uniformly modulated synthesis (METHOD.md §5), and the solver at the former default
+    // of 20 steps per period.
     use stormlife::dynamics::modal_wind::{SpeedInterpolation, SpeedModel};
     for (name, speed, spp) in [
-        ("default_r1.5_10spp", ForcingSettings::new(grid).speed, 10.0),
+        ("default_r1.5_20spp", ForcingSettings::new(grid).speed, 20.0),
         (
             "lagrange_r2_20spp",
             SpeedModel::Evolutionary {
@@ -393,18 +408,18 @@ fn hurricane_modal(c: &mut Criterion) {
             20.0,
         ),
         (
-            "lagrange_r2_10spp",
+            "lagrange_r2_8spp",
             SpeedModel::Evolutionary {
                 interpolation: SpeedInterpolation::Lagrange,
                 node_ratio: 2.0,
                 lowest_node_mps: 2.0,
             },
-            10.0,
+            8.0,
         ),
         (
-            "uniformly_modulated_10spp",
+            "uniformly_modulated_8spp",
             SpeedModel::UniformlyModulated { reference_mps: max },
-            10.0,
+            8.0,
         ),
     ] {
         let settings = ForcingSettings {
@@ -429,12 +444,69 @@ fn hurricane_modal(c: &mut Criterion) {
         on_cpu(
             &format!("hurricane_8h_modal/{name}"),
             3,
-            (8.0 * 3600.0 * 3.0 * spp) as u64,
+            (8.0 * 3600.0 * 4.0 * (0.75 * spp).ceil()) as u64,
             || {
                 let mut rng = stream(4, 0, Purpose::HurricaneField, 0);
                 let mut sink = Extremes(vec![0.0; 3]);
                 solve_modal_passage(&setup, &passage, &mut rng, &mut ws, &mut sink).unwrap();
             },
+        );
+    }
+    damage_convergence(&deck, &aero, &forcing, &passage);
+}
+
+/// Rainflow Miner sums Σ n S^m (m = 3, 5) of the three details against the solver's steps per
+/// period of the highest mode, on the benchmark's passage for four seeds: the table in
+/// `PassageOptions`' doc. Relative to 40 steps per period (30 sub-steps per 0.25 s).
+fn damage_convergence(
+    deck: &stormlife::structure::ModalDeck,
+    aero: &DeckAero,
+    forcing: &HurricaneForcing,
+    passage: &stormlife::fields::hurricane::Passage,
+) {
+    let mut ws = forcing.passage_workspace();
+    let seeds = 4u64;
+    let mut run = |spp: f64, seed: u64| {
+        let setup = ModalPassage {
+            deck,
+            aero,
+            forcing,
+            options: PassageOptions {
+                steps_per_period: spp,
+                min_steps_per_period: 4.0,
+                ..PassageOptions::default()
+            },
+        };
+        let mut rng = stream(4, seed, Purpose::HurricaneField, 0);
+        let mut sink = MinerSums::new(3, &[3.0, 5.0]);
+        let r = solve_modal_passage(&setup, passage, &mut rng, &mut ws, &mut sink).unwrap();
+        (r.dt_s, sink.finish())
+    };
+    let reference: Vec<Vec<f64>> = (0..seeds).map(|seed| run(40.0, seed).1).collect();
+    eprintln!(
+        "hurricane_8h_modal/damage_convergence: Σ n S^m relative to 40 steps per period, worst of 3 details × {seeds} seeds"
+    );
+    for spp in [20.0, 12.0, 10.0, 8.0, 6.0, 4.0] {
+        let mut worst = [0.0f64; 2];
+        let mut mean = [0.0f64; 2];
+        let mut dt = 0.0;
+        for (seed, reference) in reference.iter().enumerate() {
+            let (step, sums) = run(spp, seed as u64);
+            dt = step;
+            for (k, (a, b)) in sums.iter().zip(reference).enumerate() {
+                let rel = a / b - 1.0;
+                worst[k % 2] = worst[k % 2].max(rel.abs());
+                mean[k % 2] += rel / (3 * seeds) as f64;
+            }
+        }
+        eprintln!(
+            "  {spp:>4} spp (Δt = 0.25/{:.0} s, {:.1} per period): m = 3 worst {:.3} % mean {:+.3} %; m = 5 worst {:.3} % mean {:+.3} %",
+            0.25 / dt,
+            1.0 / (3.0 * dt),
+            100.0 * worst[0],
+            100.0 * mean[0],
+            100.0 * worst[1],
+            100.0 * mean[1],
         );
     }
 }

@@ -19,13 +19,18 @@
 //!   of the piecewise-linear forcing), 24 records of 4096 s less 10 decay times; within 4 s.e.
 //!   of the mean (s.e. 0.34 %; measured −0.6 s.e.).
 //! * `same_seed_same_output`: determinism (same stream → identical forces, another → not).
+//! * `passage_damage_converged_at_default_step`: the 8-hour Holland passage of the benchmark
+//!   (issue #5; 40 modes, quasi-steady self-excited terms), rainflow Miner sums Σ n S^m
+//!   (m = 3, 5) of the three details at the default step against 40 steps per period, two
+//!   seeds: within 0.25 % (measured ≤ 0.13 % over four seeds at the default 8 per period;
+//!   4 per period errs by 0.34 %, so the test fails if the default became that coarse).
 
 use std::f64::consts::PI;
 use stormlife::aero::{SectionCoefficients, WindSide};
 use stormlife::dynamics::modal_wind::{DEFAULT_NODE_RATIO, SpeedInterpolation, SpeedModel};
 use stormlife::dynamics::oracle::{sdof_variance, synthetic_cable_stayed_deck};
 use stormlife::dynamics::{
-    DeckAero, ForcingSettings, HurricaneForcing, ModalPassage, ModalWind, NodalWind,
+    DeckAero, ForcingSettings, HurricaneForcing, MinerSums, ModalPassage, ModalWind, NodalWind,
     PassageOptions, StressRecorder, solve_modal_passage,
 };
 use stormlife::fields::csd::{DEFAULT_NODES_PER_DECADE, SynthesisGrid};
@@ -396,4 +401,83 @@ fn same_seed_same_output() {
     assert_eq!(a, b);
     assert_ne!(a.force, c.force);
     assert!(a.force.iter().all(|v| v.is_finite()));
+}
+
+#[test]
+fn passage_damage_converged_at_default_step() {
+    use stormlife::aero::{Coupling, FlutterDerivatives};
+    use stormlife::fields::hurricane::{Asymmetry, Inflow, PassageModel, Storm};
+    let deck = synthetic_cable_stayed_deck(40);
+    let s = section();
+    let aero = DeckAero::new(
+        &deck,
+        s,
+        WindSide::TowardPositiveY,
+        Some((FlutterDerivatives::QuasiSteady(s), Coupling::ModeByMode)),
+        120.0,
+    )
+    .unwrap();
+    // The passage of benches/dynamics.rs (`hurricane_8h_modal`).
+    let model = PassageModel {
+        latitude_deg: 29.93,
+        air_density: 1.15,
+        surface_ratio: 0.9,
+        ten_minute_factor: 0.93,
+        z0_m: 0.003,
+        deck_height_m: 50.0,
+        bridge_axis_deg: 15.0,
+        inflow: Inflow::Phadke2003,
+        asymmetry: Asymmetry::Phadke2003,
+    };
+    let storm = Storm {
+        pressure_deficit_pa: 6000.0,
+        rmax_m: 35e3,
+        holland_b: 1.3,
+        translation_speed_mps: 6.0,
+        heading_deg: 0.0,
+        closest_approach_m: 5e3,
+    };
+    let dt = 0.25;
+    let passage = model.passage(&storm, 8.0 * 3600.0, dt).unwrap();
+    let max = passage.mean_speed_mps.iter().copied().fold(0.0, f64::max);
+    let grid = SynthesisGrid::new(dt, passage.len(), 1.9, None).unwrap();
+    let forcing =
+        HurricaneForcing::new(&deck, &aero, turbulence(), ForcingSettings::new(grid), max).unwrap();
+    let mut ws = forcing.passage_workspace();
+    let mut solve = |options: PassageOptions, seed: u64| {
+        let setup = ModalPassage {
+            deck: &deck,
+            aero: &aero,
+            forcing: &forcing,
+            options,
+        };
+        let mut rng = stream(4, seed, Purpose::HurricaneField, 0);
+        let mut sink = MinerSums::new(3, &[3.0, 5.0]);
+        let r = solve_modal_passage(&setup, &passage, &mut rng, &mut ws, &mut sink).unwrap();
+        (r.dt_s, sink.finish())
+    };
+    let fine = PassageOptions {
+        steps_per_period: 40.0,
+        ..PassageOptions::default()
+    };
+    for seed in 0..2 {
+        let (dt_fine, reference) = solve(fine, seed);
+        let (dt_default, sums) = solve(PassageOptions::default(), seed);
+        assert_eq!(dt_fine, dt / 30.0);
+        assert!(
+            dt_default > 2.0 * dt_fine,
+            "the default is the coarser step"
+        );
+        for (k, (a, b)) in sums.iter().zip(&reference).enumerate() {
+            assert!(*b > 0.0);
+            let rel = a / b - 1.0;
+            eprintln!(
+                "seed {seed} detail {} m = {}: {:+.4} %",
+                k / 2,
+                3 + 2 * (k % 2),
+                100.0 * rel
+            );
+            assert!(rel.abs() < 2.5e-3, "seed {seed}, sum {k}: {a} vs {b}");
+        }
+    }
 }

@@ -12,21 +12,53 @@
 //!
 //! with Φ in closed form, e^{AΔt} = e^{−cΔt/2}[cos μΔt I + (sin μΔt/μ)(A + c/2 I)],
 //! μ² = k − c²/4 (cosh/sinh for μ² < 0; Cayley–Hamilton for 2×2 matrices). There is no period
-//! error, so the step only has to resolve the stress peaks of the highest mode (default 20
-//! steps per period: peaks within 1 − cos(π/20) = 1.2 %). The coefficients are recomputed
+//! error, so the step only has to sample the stress peaks (default 8 steps per period of the
+//! highest mode, [`PassageOptions`], where the measured rainflow damage is converged to 0.13 %;
+//! a peak of the highest mode itself is sampled within 1 − cos(π/8) = 7.6 %). The coefficients
+//! are recomputed
 //! when Ū has moved by `aero_refresh_rel` since the last evaluation; between refreshes the
 //! aeroelastic terms are those of the last Ū (an O(refresh_rel) relative error in the
 //! aerodynamic part of c and k).
+//!
+//! **Step on the forcing grid.** Unless `dt_s` is given, the step divides the forcing grid
+//! step: Δt = Δt_Q / n, n = ⌈Δt_Q / Δt_target⌉ with Δt_target = T_min / `steps_per_period`
+//! (so at least the requested steps per period). The solver's Q(t) is then exactly the
+//! piecewise-linear interpolant of the forcing samples (an incommensurate step re-linearises
+//! it between its own points and loses variance), and when the solve starts on a grid node the loop walks the grid incrementally (row and
+//! sub-step counters, the fractions j/n tabulated once) instead of locating every t.
 
 use super::sink::StressSink;
 use super::step::{HighestFrequency, choose_dt};
 use super::wind::{DeckAero, ModalWind};
-use super::{DynamicsError, SolveReport, dot, invalid, validate_deck};
+use super::{DynamicsError, SolveReport, invalid, validate_deck};
 use crate::aero::Coupling;
 use crate::structure::ModalDeck;
 use std::time::Instant;
 
 /// Settings of [`solve_passage`].
+///
+/// **Step.** The recurrence is exact for the piecewise-linear Q, so on the forcing grid the
+/// modal response at the grid times does not depend on the sub-step; the sub-steps only sample
+/// the stress between them, and the step is judged by the fatigue damage it yields. Measured
+/// (bench `dynamics`, `hurricane_8h_modal/damage_convergence`): the 8-hour Holland passage of
+/// issue #5 (40 modes 0.2–3 Hz, Ū 1.3–50.5 m/s, 0.25 s grid), 3 details × 4 seeds, rainflow
+/// (ASTM E1049) Miner sums Σ n S^m against 40 steps per period (30 sub-steps):
+///
+/// | steps per period (sub-steps of 0.25 s) | m = 3 worst / mean | m = 5 worst / mean |
+/// |---|---|---|
+/// | 20 (15)      | 0.020 % / −0.008 % | 0.067 % / −0.019 % |
+/// | 12 (9)       | 0.037 % / −0.016 % | 0.067 % / −0.022 % |
+/// | 10 → 10.7 (8) | 0.049 % / −0.023 % | 0.089 % / −0.034 % |
+/// | 8 (6)        | 0.070 % / −0.038 % | 0.125 % / −0.057 % |
+/// | 6 → 6.7 (5)  | 0.096 % / −0.064 % | 0.190 % / −0.105 % |
+/// | 4 (3)        | 0.211 % / −0.187 % | 0.340 % / −0.290 % |
+///
+/// The default, 8 per period (`min_steps_per_period`, the coarsest a given `dt_s` may be), is
+/// converged to 0.13 % (coarser sampling clips peaks, so the error is a small, systematic
+/// under-estimate growing as 1/steps²) with 2.5 times fewer steps than 20 per period (test
+/// `passage_damage_converged_at_default_step`). These details respond mostly in the lower
+/// modes; a detail dominated by the highest mode needs a finer step (a sinusoid sampled 8
+/// times per period loses 2.6 % of its peak on average, some 13 % of its m = 5 damage).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PassageOptions {
     pub dt_s: Option<f64>,
@@ -41,7 +73,7 @@ impl Default for PassageOptions {
     fn default() -> Self {
         Self {
             dt_s: None,
-            steps_per_period: 20.0,
+            steps_per_period: 8.0,
             min_steps_per_period: 8.0,
             aero_refresh_rel: 1e-3,
             static_start: true,
@@ -180,7 +212,7 @@ pub fn solve_passage<S: StressSink>(
     let m = deck.modes();
     let nd = deck.details();
     let f_hi = deck.omega_rad_s.iter().copied().fold(0.0, f64::max) / (2.0 * std::f64::consts::PI);
-    let dt = choose_dt(
+    let target_dt = choose_dt(
         &HighestFrequency {
             frequency_hz: f_hi,
             source_name: "bridge mode".into(),
@@ -189,7 +221,13 @@ pub fn solve_passage<S: StressSink>(
         options.steps_per_period,
         options.min_steps_per_period,
     )?;
+    // An integer number of sub-steps per forcing interval (module doc).
+    let dt = match options.dt_s {
+        Some(dt) => dt,
+        None => wind.dt_s / (wind.dt_s / target_dt * (1.0 - 1e-12)).ceil().max(1.0),
+    };
     let steps = (duration_s / dt).round().max(1.0) as u64;
+    let walk = GridWalk::new(wind, t0_s, dt);
     let mut co = Coefficients::new(m);
     let mut report = SolveReport {
         dt_s: dt,
@@ -226,12 +264,17 @@ pub fn solve_passage<S: StressSink>(
         v,
         p_prev,
         stress,
+        walk,
     };
-    // The same loop compiled for AVX where the CPU has it (wider vectors, no FMA: every
-    // operation and its order are unchanged, so results are bit-identical to the baseline).
+    // The same loop compiled for AVX-512 or AVX where the CPU has it (wider vectors, no FMA:
+    // every operation and its order are unchanged, so results are bit-identical to the
+    // baseline build).
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx") {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU supports AVX-512F (checked just above).
+            unsafe { time_loop_avx512(&mut state, &mut report, sink)? };
+        } else if std::arch::is_x86_feature_detected!("avx") {
             // SAFETY: the CPU supports AVX (checked just above).
             unsafe { time_loop_avx(&mut state, &mut report, sink)? };
         } else {
@@ -243,6 +286,29 @@ pub fn solve_passage<S: StressSink>(
     report.steps = steps;
     report.loop_time = started.elapsed();
     Ok(report)
+}
+
+/// The forcing grid walked step by step: the solve starts on grid node `row0` and every
+/// forcing interval holds `fractions.len()` steps, step j of an interval at fraction j/n.
+struct GridWalk {
+    row0: usize,
+    fractions: Vec<f64>,
+}
+
+impl GridWalk {
+    /// `Some` when t₀ is a grid node and Δt divides the grid step (to 1e-9 relative).
+    fn new(wind: &ModalWind, t0_s: f64, dt: f64) -> Option<Self> {
+        let (k0, n) = ((t0_s - wind.t0_s) / wind.dt_s, wind.dt_s / dt);
+        let on = |x: f64| x > -0.5 && (x - x.round()).abs() <= 1e-9 * x.abs().max(1.0);
+        if !(on(k0) && on(n) && n.round() >= 1.0) {
+            return None;
+        }
+        let n = n.round() as usize;
+        Some(Self {
+            row0: k0.round() as usize,
+            fractions: (0..n).map(|j| j as f64 / n as f64).collect(),
+        })
+    }
 }
 
 /// Everything the time loop reads and writes.
@@ -260,6 +326,18 @@ struct LoopState<'a> {
     v: Vec<f64>,
     p_prev: Vec<f64>,
     stress: Vec<f64>,
+    /// `None`: locate every step on the forcing grid (t₀ off the grid or Δt given).
+    walk: Option<GridWalk>,
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn time_loop_avx512<S: StressSink>(
+    st: &mut LoopState<'_>,
+    report: &mut SolveReport,
+    sink: &mut S,
+) -> Result<(), DynamicsError> {
+    time_loop(st, report, sink)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -272,47 +350,186 @@ fn time_loop_avx<S: StressSink>(
     time_loop(st, report, sink)
 }
 
+/// Lanes of the stress accumulators: detail d's stress is Σ_i S_di q_i summed in 8 partial
+/// sums (i mod 8) reduced in a fixed order, then the tail i ≥ 8⌊m/8⌋ (identical for every
+/// vector width).
+const LANES: usize = 8;
+
+/// σ_d = Σ_i S_di q_i for `G` details whose stress modes are the rows of `s` (G × m), each
+/// chunk of q read once for all G (allocation-free, no bounds checks in the chunk loop).
+#[inline(always)]
+fn stress_group<const G: usize>(s: &[f64], q: &[f64], out: &mut [f64]) {
+    let m = q.len();
+    let rows: [&[f64]; G] = std::array::from_fn(|g| &s[g * m..(g + 1) * m]);
+    let mut acc = [[0.0f64; LANES]; G];
+    let chunks = m / LANES;
+    for c in 0..chunks {
+        let qc: &[f64; LANES] = q[c * LANES..][..LANES].try_into().unwrap();
+        for g in 0..G {
+            let sc: &[f64; LANES] = rows[g][c * LANES..][..LANES].try_into().unwrap();
+            for l in 0..LANES {
+                acc[g][l] += sc[l] * qc[l];
+            }
+        }
+    }
+    for g in 0..G {
+        let a = &acc[g];
+        let mut tail = 0.0;
+        for i in chunks * LANES..m {
+            tail += rows[g][i] * q[i];
+        }
+        out[g] = (((a[0] + a[4]) + (a[1] + a[5])) + ((a[2] + a[6]) + (a[3] + a[7]))) + tail;
+    }
+}
+
+/// Every detail's stress from the modal coordinates, four details per pass over q.
+#[inline(always)]
+fn stresses(stress_modes: &[f64], q: &[f64], out: &mut [f64]) {
+    let (m, nd) = (q.len(), out.len());
+    let mut d = 0;
+    while d + 4 <= nd {
+        stress_group::<4>(&stress_modes[d * m..(d + 4) * m], q, &mut out[d..d + 4]);
+        d += 4;
+    }
+    let s = &stress_modes[d * m..nd * m];
+    match nd - d {
+        1 => stress_group::<1>(s, q, &mut out[d..]),
+        2 => stress_group::<2>(s, q, &mut out[d..]),
+        3 => stress_group::<3>(s, q, &mut out[d..]),
+        _ => {}
+    }
+}
+
 /// The step loop (allocation-free): interpolate Q, advance every mode, recover stress, stream.
+/// Steps are taken in runs on one forcing row ([`run_row`]): the sub-steps of one interval
+/// when walking the grid, single located steps otherwise.
 #[inline(always)]
 fn time_loop<S: StressSink>(
     st: &mut LoopState<'_>,
     report: &mut SolveReport,
     sink: &mut S,
 ) -> Result<(), DynamicsError> {
-    let (deck, aero, wind) = (st.deck, st.aero, st.wind);
+    let wind = st.wind;
+    let last_row = wind.steps() - 2;
+    let walk = st.walk.take();
+    let mut step = 0u64;
+    match &walk {
+        Some(w) => {
+            let n = w.fractions.len();
+            // Row and sub-step of the next step.
+            let (mut row, mut sub) = if n == 1 { (w.row0 + 1, 0) } else { (w.row0, 1) };
+            while step < st.steps {
+                let left = st.steps - step;
+                let (r, fracs): (usize, &[f64]) = if row > last_row {
+                    // Past the end of the grid: Q held at the last sample (as `locate`).
+                    (last_row, &[1.0])
+                } else {
+                    let k = (n - sub).min(usize::try_from(left).unwrap_or(usize::MAX));
+                    (row, &w.fractions[sub..sub + k])
+                };
+                step += run_row_refreshing(st, report, sink, r, fracs, step)? as u64;
+                sub += fracs.len();
+                if sub >= n {
+                    sub = 0;
+                    row += 1;
+                }
+            }
+        }
+        None => {
+            while step < st.steps {
+                let t = st.t0_s + (step + 1) as f64 * st.dt;
+                let (r, frac, _) = wind.locate(t);
+                step += run_row_refreshing(st, report, sink, r, &[frac], step)? as u64;
+            }
+        }
+    }
+    st.walk = walk;
+    if !st.q.iter().all(|x| x.is_finite()) {
+        return Err(DynamicsError::NonFinite {
+            time_s: st.t0_s + st.steps as f64 * st.dt,
+            step: st.steps,
+        });
+    }
+    Ok(())
+}
+
+/// [`run_row`] over all of `fracs`, refreshing the coefficients where Ū asks for it.
+#[inline(always)]
+fn run_row_refreshing<S: StressSink>(
+    st: &mut LoopState<'_>,
+    report: &mut SolveReport,
+    sink: &mut S,
+    r: usize,
+    fracs: &[f64],
+    step0: u64,
+) -> Result<usize, DynamicsError> {
+    let mut k = 0;
+    loop {
+        k += run_row(st, report, sink, r, &fracs[k..], step0 + k as u64)?;
+        if k == fracs.len() {
+            return Ok(k);
+        }
+        // Step k needs coefficients for its Ū: refresh, then take it.
+        let (wind, frac) = (st.wind, fracs[k]);
+        let mean = wind.mean_mps[r] + frac * (wind.mean_mps[r + 1] - wind.mean_mps[r]);
+        let t = st.t0_s + (step0 + k as u64 + 1) as f64 * st.dt;
+        st.aero.check(t, mean)?;
+        st.co.refresh(st.deck, st.aero, mean, st.dt);
+        st.u_ref = mean;
+        report.aero_refreshes += 1;
+    }
+}
+
+/// Take the steps `step0 + 1 ..` at fractions `fracs` of forcing row `r` (Q between samples r
+/// and r + 1): interpolate Q, advance every mode, recover the stresses, stream them. Returns
+/// the steps taken, fewer than `fracs.len()` when Ū has moved by `aero_refresh_rel` since the
+/// coefficients were computed (the caller refreshes them and resumes).
+#[inline(always)]
+fn run_row<S: StressSink>(
+    st: &mut LoopState<'_>,
+    report: &mut SolveReport,
+    sink: &mut S,
+    r: usize,
+    fracs: &[f64],
+    step0: u64,
+) -> Result<usize, DynamicsError> {
+    let (deck, wind) = (st.deck, st.wind);
     let m = deck.modes();
     let nd = deck.details();
     let (t0_s, dt) = (st.t0_s, st.dt);
-    for step in 1..=st.steps {
+    let refresh_band = st.options.aero_refresh_rel * st.u_ref.abs().max(1.0);
+    let (u_ref, self_excited) = (st.u_ref, st.aero.self_excited.is_some());
+    let (mean_a, mean_b) = (wind.mean_mps[r], wind.mean_mps[r + 1]);
+    let Coefficients {
+        f00,
+        f01,
+        f10,
+        f11,
+        g0q,
+        g0v,
+        g1q,
+        g1v,
+        ..
+    } = &st.co;
+    let (f00, f01, f10, f11) = (&f00[..m], &f01[..m], &f10[..m], &f11[..m]);
+    let (g0q, g0v, g1q, g1v) = (&g0q[..m], &g0v[..m], &g1q[..m], &g1v[..m]);
+    let (qa, qb) = (
+        &wind.force[r * m..(r + 1) * m],
+        &wind.force[(r + 1) * m..(r + 2) * m],
+    );
+    let (qm, vm, pp) = (&mut st.q[..m], &mut st.v[..m], &mut st.p_prev[..m]);
+    let stress_modes = &deck.stress_mpa[..nd * m];
+    let stress = &mut st.stress[..nd];
+    let (smax, smin) = (
+        &mut report.stress_max_mpa[..nd],
+        &mut report.stress_min_mpa[..nd],
+    );
+    for (j, &frac) in fracs.iter().enumerate() {
+        let step = step0 + j as u64 + 1;
         let t = t0_s + step as f64 * dt;
-        // Interpolation weights of Q at t (the forces themselves are read in the mode loop).
-        let (row, frac, mean) = wind.locate(t);
-        if aero.self_excited.is_some()
-            && (mean - st.u_ref).abs() > st.options.aero_refresh_rel * st.u_ref.abs().max(1.0)
-        {
-            aero.check(t, mean)?;
-            st.co.refresh(deck, aero, mean, dt);
-            st.u_ref = mean;
-            report.aero_refreshes += 1;
+        if self_excited && (mean_a + frac * (mean_b - mean_a) - u_ref).abs() > refresh_band {
+            return Ok(j);
         }
-        let Coefficients {
-            f00,
-            f01,
-            f10,
-            f11,
-            g0q,
-            g0v,
-            g1q,
-            g1v,
-            ..
-        } = &st.co;
-        let (f00, f01, f10, f11) = (&f00[..m], &f01[..m], &f10[..m], &f11[..m]);
-        let (g0q, g0v, g1q, g1v) = (&g0q[..m], &g0v[..m], &g1q[..m], &g1v[..m]);
-        let (qa, qb) = (
-            &wind.force[row * m..(row + 1) * m],
-            &wind.force[(row + 1) * m..(row + 2) * m],
-        );
-        let (qm, vm, pp) = (&mut st.q[..m], &mut st.v[..m], &mut st.p_prev[..m]);
         for i in 0..m {
             let pn = qa[i] + frac * (qb[i] - qa[i]);
             let (qi, vi) = (qm[i], vm[i]);
@@ -320,24 +537,17 @@ fn time_loop<S: StressSink>(
             vm[i] = f10[i] * qi + f11[i] * vi + g0v[i] * pp[i] + g1v[i] * pn;
             pp[i] = pn;
         }
+        stresses(stress_modes, qm, stress);
         for d in 0..nd {
-            let val = dot(deck.stress_modes(d), &st.q);
-            st.stress[d] = val;
-            report.stress_max_mpa[d] = report.stress_max_mpa[d].max(val);
-            report.stress_min_mpa[d] = report.stress_min_mpa[d].min(val);
+            smax[d] = smax[d].max(stress[d]);
+            smin[d] = smin[d].min(stress[d]);
         }
-        if step % 4096 == 0 && !st.q.iter().all(|x| x.is_finite()) {
+        if step.is_multiple_of(4096) && !qm.iter().all(|x| x.is_finite()) {
             return Err(DynamicsError::NonFinite { time_s: t, step });
         }
-        sink.push(t, &st.stress);
+        sink.push(t, stress);
     }
-    if !st.q.iter().all(|x| x.is_finite()) {
-        return Err(DynamicsError::NonFinite {
-            time_s: t0_s + st.steps as f64 * dt,
-            step: st.steps,
-        });
-    }
-    Ok(())
+    Ok(fracs.len())
 }
 
 #[cfg(test)]
@@ -390,17 +600,12 @@ mod tests {
         }
     }
 
-    /// The AVX build of the loop gives bit-identical results to the baseline build (no FMA,
-    /// same operation order): a synthetic 6-mode passage under random modal forces.
-    #[cfg(target_arch = "x86_64")]
-    #[test]
-    fn avx_loop_bit_identical() {
+    /// A synthetic 6-mode passage under random modal forces on a 0.05 s grid, for the loop
+    /// checks below: the loop state at Δt = 0.01 s (5 sub-steps per interval), walking the
+    /// grid or locating every step.
+    fn synthetic_loop_case() -> (ModalDeck, DeckAero, ModalWind) {
         use crate::aero::{Coupling, FlutterDerivatives, SectionCoefficients, WindSide};
         use crate::dynamics::oracle::synthetic_cable_stayed_deck;
-        use crate::dynamics::sink::StressRecorder;
-        if !std::arch::is_x86_feature_detected!("avx") {
-            return;
-        }
         let deck = synthetic_cable_stayed_deck(6);
         let s = SectionCoefficients::flat_plate(23.0);
         let aero = DeckAero::new(
@@ -422,42 +627,148 @@ mod tests {
             mean_mps: (0..n).map(|k| 10.0 + 0.05 * k as f64).collect(),
             force,
         };
-        let make = || {
-            let mut co = Coefficients::new(6);
-            co.refresh(&deck, &aero, 10.0, 0.01);
-            LoopState {
-                deck: &deck,
-                aero: &aero,
-                wind: &wind,
-                options: PassageOptions::default(),
-                t0_s: 0.0,
-                dt: 0.01,
-                steps: 1900,
-                co,
-                u_ref: 10.0,
-                q: vec![0.0; 6],
-                v: vec![0.0; 6],
-                p_prev: vec![0.0; 6],
-                stress: vec![0.0; 3],
-            }
+        (deck, aero, wind)
+    }
+
+    fn loop_state<'a>(
+        deck: &'a ModalDeck,
+        aero: &'a DeckAero,
+        wind: &'a ModalWind,
+        walk: bool,
+    ) -> (LoopState<'a>, SolveReport) {
+        let mut co = Coefficients::new(6);
+        co.refresh(deck, aero, 10.0, 0.01);
+        let state = LoopState {
+            deck,
+            aero,
+            wind,
+            options: PassageOptions::default(),
+            t0_s: 0.0,
+            dt: 0.01,
+            // Past the end of the grid (399 intervals = 1995 steps): the clamped end is run too.
+            steps: 2000,
+            co,
+            u_ref: 10.0,
+            q: vec![0.0; 6],
+            v: vec![0.0; 6],
+            p_prev: vec![0.0; 6],
+            stress: vec![0.0; 3],
+            walk: if walk {
+                GridWalk::new(wind, 0.0, 0.01)
+            } else {
+                None
+            },
         };
-        let (mut a, mut b) = (make(), make());
-        let (mut ra, mut rb) = (SolveReport::default(), SolveReport::default());
-        for r in [&mut ra, &mut rb] {
-            r.stress_max_mpa = vec![f64::NEG_INFINITY; 3];
-            r.stress_min_mpa = vec![f64::INFINITY; 3];
+        let report = SolveReport {
+            stress_max_mpa: vec![f64::NEG_INFINITY; 3],
+            stress_min_mpa: vec![f64::INFINITY; 3],
+            ..SolveReport::default()
+        };
+        (state, report)
+    }
+
+    /// The AVX and AVX-512 builds of the loop give bit-identical stress histories and extremes
+    /// to the baseline build (no FMA, same operation order), walking the grid and locating.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn avx_loop_bit_identical() {
+        use crate::dynamics::sink::StressRecorder;
+        let (deck, aero, wind) = synthetic_loop_case();
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for walk in [true, false] {
+            let (mut a, mut ra) = loop_state(&deck, &aero, &wind, walk);
+            assert_eq!(a.walk.is_some(), walk);
+            let mut sa = StressRecorder::default();
+            time_loop(&mut a, &mut ra, &mut sa).unwrap();
+            assert!(ra.aero_refreshes > 10);
+            assert_eq!(sa.stress_mpa.len(), 3 * 2000);
+            let mut variants = 0;
+            for isa in ["avx", "avx512f"] {
+                let (mut b, mut rb) = loop_state(&deck, &aero, &wind, walk);
+                let mut sb = StressRecorder::default();
+                match isa {
+                    // SAFETY: the feature is checked on each branch.
+                    "avx" if std::arch::is_x86_feature_detected!("avx") => unsafe {
+                        time_loop_avx(&mut b, &mut rb, &mut sb).unwrap()
+                    },
+                    "avx512f" if std::arch::is_x86_feature_detected!("avx512f") => unsafe {
+                        time_loop_avx512(&mut b, &mut rb, &mut sb).unwrap()
+                    },
+                    _ => continue,
+                }
+                variants += 1;
+                assert_eq!(bits(&sa.stress_mpa), bits(&sb.stress_mpa), "{isa}");
+                assert_eq!(bits(&ra.stress_max_mpa), bits(&rb.stress_max_mpa));
+                assert_eq!(bits(&ra.stress_min_mpa), bits(&rb.stress_min_mpa));
+                assert_eq!(ra.aero_refreshes, rb.aero_refreshes);
+            }
+            eprintln!("walk {walk}: {variants} vector builds compared");
         }
-        let (mut sa, mut sb) = (StressRecorder::default(), StressRecorder::default());
-        time_loop(&mut a, &mut ra, &mut sa).unwrap();
-        // SAFETY: AVX support checked above.
-        unsafe { time_loop_avx(&mut b, &mut rb, &mut sb).unwrap() };
-        assert!(ra.aero_refreshes > 10);
-        assert_eq!(sa.stress_mpa.len(), sb.stress_mpa.len());
-        assert!(
-            sa.stress_mpa
-                .iter()
-                .zip(&sb.stress_mpa)
-                .all(|(x, y)| x.to_bits() == y.to_bits())
-        );
+    }
+
+    /// Walking the grid (fractions j/5 tabulated) is the located interpolation up to the
+    /// round-off of the fraction (t/Δt_Q − ⌊t/Δt_Q⌋ against j/5, a few ulp): the histories
+    /// agree to 1e-9 of their range, and the stress recovery equals the plain dot products.
+    #[test]
+    fn grid_walk_matches_located_steps() {
+        use crate::dynamics::sink::StressRecorder;
+        let (deck, aero, wind) = synthetic_loop_case();
+        let run = |walk| {
+            let (mut st, mut r) = loop_state(&deck, &aero, &wind, walk);
+            let mut rec = StressRecorder::default();
+            time_loop(&mut st, &mut r, &mut rec).unwrap();
+            (rec, st.q)
+        };
+        let ((a, qa), (b, _)) = (run(true), run(false));
+        let range = a.stress_mpa.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        assert!(range > 0.0);
+        assert_eq!(a.time_s, b.time_s);
+        let worst = a
+            .stress_mpa
+            .iter()
+            .zip(&b.stress_mpa)
+            .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
+        assert!(worst < 1e-9 * range, "{worst} vs range {range}");
+        // The last step's stresses are the dot products of the final modal coordinates.
+        for d in 0..3 {
+            let direct = crate::dynamics::dot(deck.stress_modes(d), &qa);
+            let got = a.stress_mpa[3 * 1999 + d];
+            assert!(
+                (got - direct).abs() <= 1e-12 * direct.abs().max(range),
+                "{d}"
+            );
+        }
+        // Δt dividing the grid and t₀ on it: walked; otherwise located.
+        assert!(GridWalk::new(&wind, 0.0, 0.01).is_some());
+        assert!(GridWalk::new(&wind, 0.15, 0.05 / 3.0).is_some());
+        assert!(GridWalk::new(&wind, 0.01, 0.01).is_none());
+        assert!(GridWalk::new(&wind, 0.0, 0.03).is_none());
+    }
+
+    /// The default step divides the forcing grid step with at least the requested steps per
+    /// period: 3 Hz at 20 per period on a 0.25 s grid is 15 sub-steps (Δt = 1/60 s), at 10 per
+    /// period ⌈7.5⌉ = 8 (Δt = 1/32 s).
+    #[test]
+    fn default_step_divides_the_forcing_grid() {
+        let (deck, aero, _) = synthetic_loop_case();
+        let f_hi = deck.omega_rad_s.iter().copied().fold(0.0, f64::max) / std::f64::consts::TAU;
+        assert!((f_hi - 3.0).abs() < 1e-9);
+        let wind = ModalWind {
+            t0_s: 0.0,
+            dt_s: 0.25,
+            modes: 6,
+            mean_mps: vec![10.0; 41],
+            force: vec![0.0; 41 * 6],
+        };
+        for (spp, sub) in [(20.0, 15.0), (10.0, 8.0), (8.0, 6.0), (12.0, 9.0)] {
+            let options = PassageOptions {
+                steps_per_period: spp,
+                ..PassageOptions::default()
+            };
+            let mut sink = crate::dynamics::sink::NoSink;
+            let r = solve_passage(&deck, &aero, &wind, 0.0, 10.0, options, &mut sink).unwrap();
+            assert_eq!(r.dt_s, 0.25 / sub, "{spp}");
+            assert_eq!(r.steps, (40.0 * sub) as u64);
+        }
     }
 }

@@ -276,11 +276,18 @@ impl ModalWind {
                 "≥ 2 steps and steps × modes forces",
             ));
         }
-        if let Some(v) = self
-            .mean_mps
-            .iter()
-            .chain(&self.force)
-            .find(|v| !v.is_finite())
+        // Branch-free per chunk (vectorises; the 8-hour passage has 4.6 M forces), then the
+        // first offender for the message.
+        let finite = |v: &[f64]| {
+            v.chunks(256)
+                .all(|c| c.iter().fold(true, |ok, x| ok & x.is_finite()))
+        };
+        if !(finite(&self.mean_mps) && finite(&self.force))
+            && let Some(v) = self
+                .mean_mps
+                .iter()
+                .chain(&self.force)
+                .find(|v| !v.is_finite())
         {
             return Err(invalid("modal wind", v, "finite values"));
         }

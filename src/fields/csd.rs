@@ -297,6 +297,11 @@ impl Synthesizer {
             line_node.push(i as u32);
             line_weight.push(w);
         }
+        // The band loop of `pair_into_buffer` relies on one interval and weight per base band.
+        debug_assert!((low_lines + 1..=lines).all(|k| {
+            let first = low_lines.max(((k - 1) / dim) * dim) + 1;
+            line_node[k - 1] == line_node[first - 1] && line_weight[k - 1] == line_weight[first - 1]
+        }));
         let fft = FftPlanner::new().plan_fft_inverse(grid.period_len);
         Ok(Self {
             grid,
@@ -487,8 +492,40 @@ impl Synthesizer {
         self.emit(factor, ws, weight, out, false)
     }
 
-    /// `out = f` (overwrite, one pass over `out`) or `out += weight · f`.
+    /// `out = f` (overwrite, one pass over `out`) or `out += weight · f`: [`Self::emit_impl`]
+    /// compiled for AVX2 where the CPU has it (every operation is element-wise, without FMA,
+    /// so the result is bit-identical to the baseline build; the FFT picks its own kernels).
     fn emit(
+        &self,
+        factor: &SpectralFactor,
+        ws: &mut SynthesisWorkspace,
+        weight: Option<&[f64]>,
+        out: &mut [f64],
+        overwrite: bool,
+    ) -> Result<(), FieldError> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe { self.emit_avx2(factor, ws, weight, out, overwrite) };
+        }
+        self.emit_impl(factor, ws, weight, out, overwrite)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn emit_avx2(
+        &self,
+        factor: &SpectralFactor,
+        ws: &mut SynthesisWorkspace,
+        weight: Option<&[f64]>,
+        out: &mut [f64],
+        overwrite: bool,
+    ) -> Result<(), FieldError> {
+        self.emit_impl(factor, ws, weight, out, overwrite)
+    }
+
+    #[inline(always)]
+    fn emit_impl(
         &self,
         factor: &SpectralFactor,
         ws: &mut SynthesisWorkspace,
@@ -518,20 +555,22 @@ impl Synthesizer {
             let out_a = &mut head[j * steps..];
             let (re_part, im_part) = (&ws.buf[..steps], second.is_some());
             match weight {
-                Some(w) => {
-                    // Weights are mostly zero (a speed node's hat covers part of a storm):
-                    // leave `out` untouched there instead of streaming it through memory.
-                    for ((o, z), &wp) in out_a.iter_mut().zip(re_part).zip(w) {
-                        if wp != 0.0 {
-                            *o += wp * z.re;
-                        }
+                // Where a weight is zero (outside a speed node's hat) `out` keeps its value
+                // exactly; the select is branch-free, so the loop vectorises, and both
+                // components of the pair are added in one pass over the buffer.
+                Some(w) if im_part => {
+                    let out_b = &mut tail[..steps];
+                    for (((oa, ob), z), &wp) in out_a.iter_mut().zip(out_b).zip(re_part).zip(w) {
+                        let keep = wp == 0.0;
+                        let (a, b) = (*oa + wp * z.re, *ob + wp * z.im);
+                        *oa = if keep { *oa } else { a };
+                        *ob = if keep { *ob } else { b };
                     }
-                    if im_part {
-                        for ((o, z), &wp) in tail[..steps].iter_mut().zip(re_part).zip(w) {
-                            if wp != 0.0 {
-                                *o += wp * z.im;
-                            }
-                        }
+                }
+                Some(w) => {
+                    for ((o, z), &wp) in out_a.iter_mut().zip(re_part).zip(w) {
+                        let a = *o + wp * z.re;
+                        *o = if wp == 0.0 { *o } else { a };
                     }
                 }
                 None if overwrite => {
@@ -562,6 +601,7 @@ impl Synthesizer {
 
     /// Fill the workspace buffer with the Fourier coefficients of components `a` and `b` (packed
     /// as real and imaginary parts) and inverse-FFT it: afterwards `buf[p] = f_a(pΔt) + i f_b(pΔt)`.
+    #[inline(always)]
     fn pair_into_buffer(
         &self,
         factor: &SpectralFactor,
@@ -613,22 +653,39 @@ impl Synthesizer {
         }
         let amp = 0.5 * (2.0 * self.band_hz()).sqrt();
         let (ra, rbo) = (a * n, rb * n);
-        let mut m = self.low_lines % n;
-        for k in self.low_lines + 1..=lines {
-            let i = self.line_node[k - 1] as usize;
-            let w = self.line_weight[k - 1];
-            let (p0, p1) = (i * nn + m, (i + 1) * nn + m);
-            let ha = h[p0 + ra] + w * (h[p1 + ra] - h[p0 + ra]);
-            let hb = sb * (h[p0 + rbo] + w * (h[p1 + rbo] - h[p0 + rbo]));
-            let e = ws.phases[k - 1];
-            let (c, d) = (amp * ha, amp * hb);
-            // (c + i d) e^{+iφ} at k and (c + i d) e^{−iφ} at L − k.
-            ws.buf[k] = Complex64::new(c * e.re - d * e.im, c * e.im + d * e.re);
-            ws.buf[len - k] = Complex64::new(c * e.re + d * e.im, d * e.re - c * e.im);
-            m += 1;
-            if m == n {
-                m = 0;
+        // Double-indexed lines, one base band at a time: line k = l·N + m + 1 carries column m,
+        // and every line of band l has the band centre's table interval and weight (module
+        // doc), so a band reads rows a and b of two table nodes contiguously.
+        let mut k0 = self.low_lines + 1;
+        while k0 <= lines {
+            let l = (k0 - 1) / n;
+            let k1 = ((l + 1) * n).min(lines);
+            let m0 = k0 - 1 - l * n;
+            let i = self.line_node[k0 - 1] as usize;
+            let w = self.line_weight[k0 - 1];
+            let cols = m0..m0 + (k1 + 1 - k0);
+            let (ha0, ha1) = (
+                &h[i * nn + ra..][cols.clone()],
+                &h[(i + 1) * nn + ra..][cols.clone()],
+            );
+            let (hb0, hb1) = (
+                &h[i * nn + rbo..][cols.clone()],
+                &h[(i + 1) * nn + rbo..][cols],
+            );
+            let ph = &ws.phases[k0 - 1..k1];
+            let (low, high) = ws.buf.split_at_mut(len - k1);
+            let (fwd, back) = (&mut low[k0..=k1], &mut high[..=k1 - k0]);
+            let count = fwd.len();
+            for j in 0..count {
+                let ha = ha0[j] + w * (ha1[j] - ha0[j]);
+                let hb = sb * (hb0[j] + w * (hb1[j] - hb0[j]));
+                let e = ph[j];
+                let (c, d) = (amp * ha, amp * hb);
+                // (c + i d) e^{+iφ} at k and (c + i d) e^{−iφ} at L − k.
+                fwd[j] = Complex64::new(c * e.re - d * e.im, c * e.im + d * e.re);
+                back[count - 1 - j] = Complex64::new(c * e.re + d * e.im, d * e.re - c * e.im);
             }
+            k0 = k1 + 1;
         }
         self.fft.process_with_scratch(&mut ws.buf, &mut ws.scratch);
     }
