@@ -25,11 +25,14 @@ fn every_study_in_studies_is_valid() {
     let mut n = 0;
     for entry in std::fs::read_dir(common::repo("studies")).unwrap() {
         let p = entry.unwrap().path();
-        // Life-cycle studies (with a [study]); girder.toml is a bridge model for `modes`.
-        let text = std::fs::read_to_string(&p).unwrap();
-        if p.extension().is_some_and(|e| e == "toml")
-            && (text.contains("\n[study]") || text.contains("\nextends"))
-        {
+        // Life-cycle studies (they judge details); girder.toml is a bridge model for `modes`.
+        let is_study = p.extension().is_some_and(|e| e == "toml") && {
+            let text = std::fs::read_to_string(&p).unwrap();
+            text.contains("\n[detail]")
+                || text.contains("\n[[detail]]")
+                || text.contains("\nextends")
+        };
+        if is_study {
             let o = common::stormlife(&["check", p.to_str().unwrap()]);
             assert!(
                 o.status.success(),

@@ -233,42 +233,28 @@ fn quick_physics_study_end_to_end() {
         assert!(close(sum, *t), "annual row {i}: {sum} vs {t}");
     }
     let rz = common::read_parquet(&a.join("realisations.parquet"));
-    let mut storm_part: HashMap<(u64, String), f64> = HashMap::new();
-    for batch in &rz {
-        let idx = batch
-            .column_by_name("realisation")
-            .unwrap()
-            .as_primitive::<arrow_array::types::UInt64Type>()
-            .clone();
-        let det = string_column(batch, "detail");
-        let h = batch
-            .column_by_name("damage_hurricanes_at_horizon")
-            .unwrap()
-            .as_primitive::<Float64Type>()
-            .clone();
-        for i in 0..batch.num_rows() {
-            storm_part.insert((idx.value(i), det[i].clone()), h.value(i));
+    // Sum of `column` per (realisation, detail) over the rows of `batches`.
+    let per_key = |batches: &[RecordBatch], column: &str| {
+        let mut out: HashMap<(u64, String), f64> = HashMap::new();
+        for batch in batches {
+            let idx = batch
+                .column_by_name("realisation")
+                .unwrap()
+                .as_primitive::<arrow_array::types::UInt64Type>()
+                .clone();
+            let v = batch
+                .column_by_name(column)
+                .unwrap()
+                .as_primitive::<Float64Type>()
+                .clone();
+            for (i, d) in string_column(batch, "detail").into_iter().enumerate() {
+                *out.entry((idx.value(i), d)).or_default() += v.value(i);
+            }
         }
-    }
-    let mut from_events: HashMap<(u64, String), f64> = HashMap::new();
-    for batch in &events {
-        let idx = batch
-            .column_by_name("realisation")
-            .unwrap()
-            .as_primitive::<arrow_array::types::UInt64Type>()
-            .clone();
-        let det = string_column(batch, "detail");
-        let inc = batch
-            .column_by_name("damage_increment")
-            .unwrap()
-            .as_primitive::<Float64Type>()
-            .clone();
-        for i in 0..batch.num_rows() {
-            *from_events
-                .entry((idx.value(i), det[i].clone()))
-                .or_default() += inc.value(i);
-        }
-    }
+        out
+    };
+    let storm_part = per_key(&rz, "damage_hurricanes_at_horizon");
+    let from_events = per_key(&events, "damage_increment");
     assert!(storm_part.values().any(|&d| d > 0.0), "storms add damage");
     for (key, d) in &storm_part {
         let e = from_events.get(key).copied().unwrap_or(0.0);

@@ -270,7 +270,7 @@ fn draw_pf(svg: &mut String, curves: &[Curve]) -> Result<(), String> {
     let (lo, hi) = positive.fold((f64::INFINITY, 0.0f64), |(a, b), p| (a.min(p), b.max(p)));
     let root = SVGBackend::with_string(svg, SIZE).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
-    if !(hi > 0.0) {
+    if hi <= 0.0 {
         return message(
             &root,
             &["P_f(t) = 0 in every year of every scenario: nothing to draw on a log scale"],
@@ -334,7 +334,7 @@ fn draw_beta(svg: &mut String, curves: &[Curve]) -> Result<(), String> {
     });
     let root = SVGBackend::with_string(svg, SIZE).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
-    if !(hi >= lo) {
+    if hi < lo {
         return message(&root, &["β(t) is undefined in every year (P_f is 0 or 1)"]);
     }
     let pad = ((hi - lo) * 0.08).max(0.1);
