@@ -276,6 +276,9 @@ fn draw_pf(svg: &mut String, curves: &[Curve]) -> Result<(), String> {
             &["P_f(t) = 0 in every year of every scenario: nothing to draw on a log scale"],
         );
     }
+    // At most ten decades below the largest P_f: earlier years' vanishing P_f would otherwise
+    // squeeze the informative range (lines below the floor are clipped at the axis).
+    let lo = lo.max(hi * 1e-10);
     let (lo, hi) = (lo / 2.0, (hi * 2.0).min(1.0).max(lo));
     let mut chart = ChartBuilder::on(&root)
         .caption(
@@ -319,7 +322,7 @@ fn draw_pf(svg: &mut String, curves: &[Curve]) -> Result<(), String> {
             .years
             .iter()
             .zip(&c.pf)
-            .filter(|(_, p)| **p > 0.0)
+            .filter(|(_, p)| **p >= lo)
             .map(|(&y, &p)| (y, p));
         line(&mut chart, points, colour, &c.name)?;
     }
