@@ -6,9 +6,9 @@
 //!   quasi-steady self-excited terms mode by mode, Baker wind on the truck). Target ≥ 200 000
 //!   steps/s.
 //! * `hurricane_8h_wind_only_40_modes`: an 8-hour passage with Ū(t) rising to 40 m/s and back,
-//!   modal wind forces given on a 0.25 s grid, 40 modes, exact-recurrence solver at 20 and at
-//!   8 steps per period of the highest mode (the default; 15 and 6 sub-steps per 0.25 s,
-//!   1.73 M and 0.69 M steps). Target: solver + synthesis < 0.25 s.
+//!   modal wind forces given on a 0.25 s grid, 40 modes, exact-recurrence solver at 20, 8 and
+//!   4 steps per period of the highest mode (4 is the default, with the sinks refining sampled
+//!   peaks; 15, 6 and 3 sub-steps per 0.25 s, 1.73 M, 0.69 M and 0.35 M steps).
 //!
 //! * `hurricane_8h_modal_synthesis_40_modes`: issue #5's case, an 8-hour hurricane passage with
 //!   the bridge closed (wind only), 40 modes, synthesis included. The deck is the synthetic
@@ -258,7 +258,8 @@ fn hurricane(c: &mut Criterion) {
     group.sample_size(10);
     for (name, spp) in [
         ("20_steps_per_period", 20.0),
-        ("default_8_steps_per_period", 8.0),
+        ("8_steps_per_period", 8.0),
+        ("default_4_steps_per_period", 4.0),
     ] {
         let options = PassageOptions {
             steps_per_period: spp,
@@ -473,7 +474,7 @@ fn damage_convergence(
             forcing,
             options: PassageOptions {
                 steps_per_period: spp,
-                min_steps_per_period: 4.0,
+                min_steps_per_period: 2.0,
                 ..PassageOptions::default()
             },
         };
@@ -486,7 +487,7 @@ fn damage_convergence(
     eprintln!(
         "hurricane_8h_modal/damage_convergence: Σ n S^m relative to 40 steps per period, worst of 3 details × {seeds} seeds"
     );
-    for spp in [20.0, 12.0, 10.0, 8.0, 6.0, 4.0] {
+    for spp in [20.0, 12.0, 8.0, 6.0, 4.0, 3.0, 2.0] {
         let mut worst = [0.0f64; 2];
         let mut mean = [0.0f64; 2];
         let mut dt = 0.0;

@@ -22,19 +22,19 @@ use common::{f64_column, read_parquet, repo, scratch, stderr, stdout, stormlife}
 use stormlife::aero::WindSide;
 use stormlife::dynamics::{SolveReport, SolverOptions, StressSink};
 use stormlife::fatigue::miner;
-use stormlife::fatigue::rainflow::{Counter, Cycle};
+use stormlife::fatigue::rainflow::{Cycle, ResponseCounter};
 use stormlife::fatigue::sn::SnCurve;
 use stormlife::fields::road::RoadClass;
 use stormlife::random::{Purpose, stream};
 use stormlife::scene::Scene;
 
-/// Rainflow per detail, as the command does it.
-struct Rainflow(Vec<Counter>, Vec<Vec<Cycle>>);
+/// Rainflow per detail, as the command does it (sampled peaks refined to their vertex).
+struct Rainflow(Vec<ResponseCounter>, Vec<Vec<Cycle>>);
 
 impl StressSink for Rainflow {
     fn push(&mut self, _t: f64, s: &[f64]) {
         for (d, v) in s.iter().enumerate() {
-            self.0[d].feed(&[*v], &mut self.1[d]);
+            self.0[d].push(*v, &mut self.1[d]);
         }
     }
 }
@@ -122,7 +122,7 @@ fn library_crossing(
     });
     let n = scene.deck.details();
     let mut rf = Rainflow(
-        (0..n).map(|_| Counter::default()).collect(),
+        (0..n).map(|_| ResponseCounter::default()).collect(),
         vec![vec![]; n],
     );
     let report = scene

@@ -22,8 +22,10 @@
 //! * `passage_damage_converged_at_default_step`: the 8-hour Holland passage of the benchmark
 //!   (issue #5; 40 modes, quasi-steady self-excited terms), rainflow Miner sums Σ n S^m
 //!   (m = 3, 5) of the three details at the default step against 40 steps per period, two
-//!   seeds: within 0.25 % (measured ≤ 0.13 % over four seeds at the default 8 per period;
-//!   4 per period errs by 0.34 %, so the test fails if the default became that coarse).
+//!   seeds: within 0.25 % (measured ≤ 0.06 % over four seeds at the default 4 per period, 3
+//!   sub-steps, with the sinks' vertex refinement of sampled peaks; without it this step erred
+//!   by 0.34 %). The default study's bridge, whose highest mode carries more of the stress, is
+//!   checked in tests/passage_step_luling.rs.
 
 use std::f64::consts::PI;
 use stormlife::aero::{SectionCoefficients, WindSide};

@@ -25,7 +25,9 @@
 //! The summary: per detail the stress extremes, the stress range and its ratio to the range of
 //! the static influence-line history of the same vehicles (static wheel loads at the same
 //! positions, no road, no wind: the dynamic amplification), the rainflow cycles (ASTM
-//! E1049-85, half-cycle residue) and the Miner damage; the deck displacement and contact-force
+//! E1049-85, half-cycle residue; each strict peak of the sampled response replaced by the
+//! vertex of the parabola through it and its neighbours, [`ResponseCounter`], so `cycles` may
+//! hold ranges slightly beyond those of the `stress` samples) and the Miner damage; the deck displacement and contact-force
 //! peaks; the solver's step counts and timings.
 //!
 //! `--out NAME.parquet` writes NAME.parquet (stress) and NAME.<table>.parquet; `--out DIR`
@@ -47,7 +49,7 @@ use std::time::Instant;
 use stormlife::aero::WindSide;
 use stormlife::dynamics::{SolveReport, SolverOptions, StepView, StressSink, VehicleRun};
 use stormlife::fatigue::miner;
-use stormlife::fatigue::rainflow::{Counter, Cycle};
+use stormlife::fatigue::rainflow::{Cycle, ResponseCounter};
 use stormlife::fatigue::sn::SnCurve;
 use stormlife::fields::road::{CAI_N0, RoadClass, RoadConvention};
 use stormlife::output::{FileMeta, OutputError, ParquetSink, column, dimensionless};
@@ -284,7 +286,7 @@ fn f64_col(name: &str, unit: &str, description: &str) -> Field {
 /// table when writing.
 struct StressStreams<'n> {
     names: &'n [String],
-    counters: Vec<Counter>,
+    counters: Vec<ResponseCounter>,
     cycles: Vec<Vec<Cycle>>,
     table: Option<Table>,
 }
@@ -293,7 +295,7 @@ impl<'n> StressStreams<'n> {
     fn new(names: &'n [String], table: Option<Table>) -> Self {
         Self {
             names,
-            counters: names.iter().map(|_| Counter::default()).collect(),
+            counters: names.iter().map(|_| ResponseCounter::default()).collect(),
             cycles: names.iter().map(|_| Vec::new()).collect(),
             table,
         }
@@ -310,7 +312,7 @@ impl<'n> StressStreams<'n> {
 impl StressSink for StressStreams<'_> {
     fn push(&mut self, time_s: f64, stress_mpa: &[f64]) {
         for (d, &s) in stress_mpa.iter().enumerate() {
-            self.counters[d].feed(&[s], &mut self.cycles[d]);
+            self.counters[d].push(s, &mut self.cycles[d]);
             if let Some(t) = &mut self.table {
                 t.f(0, time_s);
                 t.u(1, d);

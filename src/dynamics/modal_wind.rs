@@ -857,8 +857,9 @@ impl HurricaneForcing {
                     } else {
                         (lowest, u / lowest)
                     };
-                    ws.ln_u[p] = v.ln();
-                    ws.pow_q[p] = v.powf(NORMALISATION_EXPONENT);
+                    let ln_v = v.ln();
+                    ws.ln_u[p] = ln_v;
+                    ws.pow_q[p] = (NORMALISATION_EXPONENT * ln_v).exp();
                     ws.below[p] = s;
                 }
                 for slot in 0..ws.active.len() {

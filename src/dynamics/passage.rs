@@ -12,10 +12,11 @@
 //!
 //! with Φ in closed form, e^{AΔt} = e^{−cΔt/2}[cos μΔt I + (sin μΔt/μ)(A + c/2 I)],
 //! μ² = k − c²/4 (cosh/sinh for μ² < 0; Cayley–Hamilton for 2×2 matrices). There is no period
-//! error, so the step only has to sample the stress peaks (default 8 steps per period of the
-//! highest mode, [`PassageOptions`], where the measured rainflow damage is converged to 0.13 %;
-//! a peak of the highest mode itself is sampled within 1 − cos(π/8) = 7.6 %). The coefficients
-//! are recomputed
+//! error, so the step only has to sample the stress peaks, and the rainflow counters of the
+//! sinks refine each sampled peak to the vertex of the parabola through it and its neighbours
+//! ([`crate::fatigue::rainflow::ResponseCounter`]): default 4 steps per period of the highest
+//! mode, [`PassageOptions`], where the measured rainflow damage is converged to 0.07 % on the
+//! default study's bridge. The coefficients are recomputed
 //! when Ū has moved by `aero_refresh_rel` since the last evaluation; between refreshes the
 //! aeroelastic terms are those of the last Ū (an O(refresh_rel) relative error in the
 //! aerodynamic part of c and k).
@@ -39,26 +40,31 @@ use std::time::Instant;
 ///
 /// **Step.** The recurrence is exact for the piecewise-linear Q, so on the forcing grid the
 /// modal response at the grid times does not depend on the sub-step; the sub-steps only sample
-/// the stress between them, and the step is judged by the fatigue damage it yields. Measured
-/// (bench `dynamics`, `hurricane_8h_modal/damage_convergence`): the 8-hour Holland passage of
-/// issue #5 (40 modes 0.2–3 Hz, Ū 1.3–50.5 m/s, 0.25 s grid), 3 details × 4 seeds, rainflow
-/// (ASTM E1049) Miner sums Σ n S^m against 40 steps per period (30 sub-steps):
+/// the stress between them, and the step is judged by the fatigue damage it yields. The sinks
+/// count the sampled stress with each strict peak refined to its parabolic vertex
+/// ([`crate::fatigue::rainflow::vertex`]), which turns the O(Δt²) clipping of peaks into an
+/// O(Δt⁴) error. Measured, rainflow (ASTM E1049) Miner sums Σ n S^m against 32 sub-steps per
+/// 0.25 s, worst of details × passages / mean:
 ///
-/// | steps per period (sub-steps of 0.25 s) | m = 3 worst / mean | m = 5 worst / mean |
+/// * `studies/luling.toml` (30 modes 0.24–3.79 Hz, 3 details), 10 sampled passages with peak
+///   deck wind 26–58 m/s, m = 3 and 5 pooled (the measurement that set the default):
+///
+/// | sub-steps of 0.25 s (per period of 3.79 Hz) | refined peaks | sampled peaks |
 /// |---|---|---|
-/// | 20 (15)      | 0.020 % / −0.008 % | 0.067 % / −0.019 % |
-/// | 12 (9)       | 0.037 % / −0.016 % | 0.067 % / −0.022 % |
-/// | 10 → 10.7 (8) | 0.049 % / −0.023 % | 0.089 % / −0.034 % |
-/// | 8 (6)        | 0.070 % / −0.038 % | 0.125 % / −0.057 % |
-/// | 6 → 6.7 (5)  | 0.096 % / −0.064 % | 0.190 % / −0.105 % |
-/// | 4 (3)        | 0.211 % / −0.187 % | 0.340 % / −0.290 % |
+/// | 2 (2.1)  | 0.92 % / −0.70 % | 4.4 % / −4.1 % |
+/// | 3 (3.2)  | 0.19 % / −0.16 % | 2.0 % / −1.9 % |
+/// | 4 (4.2)  | 0.069 % / −0.054 % | 1.1 % / −1.05 % |
+/// | 6 (6.3)  | 0.023 % / −0.014 % | 0.48 % / −0.47 % |
+/// | 8 (8.4)  | 0.013 % / −0.005 % | 0.28 % / −0.26 % |
 ///
-/// The default, 8 per period (`min_steps_per_period`, the coarsest a given `dt_s` may be), is
-/// converged to 0.13 % (coarser sampling clips peaks, so the error is a small, systematic
-/// under-estimate growing as 1/steps²) with 2.5 times fewer steps than 20 per period (test
-/// `passage_damage_converged_at_default_step`). These details respond mostly in the lower
-/// modes; a detail dominated by the highest mode needs a finer step (a sinusoid sampled 8
-/// times per period loses 2.6 % of its peak on average, some 13 % of its m = 5 damage).
+/// * The 8-hour Holland passage of issue #5 (40 modes 0.2–3 Hz, Ū 1.3–50.5 m/s): bench
+///   `dynamics`, `hurricane_8h_modal/damage_convergence`.
+///
+/// The default, 4 per period of the highest mode (also `min_steps_per_period`, the coarsest a
+/// given `dt_s` may be), is converged to 0.07 % with half the steps of 8 per period without
+/// the refinement, which erred by 0.28 % (test `passage_damage_converged_at_default_step`). The
+/// error is a small under-estimate; a detail dominated by the highest mode itself errs more
+/// (a sinusoid sampled 4 times per period has its vertex within 12 %, its sampled peak 29 %).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PassageOptions {
     pub dt_s: Option<f64>,
@@ -73,8 +79,8 @@ impl Default for PassageOptions {
     fn default() -> Self {
         Self {
             dt_s: None,
-            steps_per_period: 8.0,
-            min_steps_per_period: 8.0,
+            steps_per_period: 4.0,
+            min_steps_per_period: 4.0,
             aero_refresh_rel: 1e-3,
             static_start: true,
         }

@@ -2,7 +2,7 @@
 //! step by step, so a rainflow counter can consume it without the history being stored.
 //! ([`MinerSums`] counts the cycles as they stream and keeps only the damage sums.)
 
-use crate::fatigue::rainflow::{Counter, Cycle};
+use crate::fatigue::rainflow::{Cycle, ResponseCounter};
 
 /// Receives the stress at every fatigue detail (MPa) after each time step.
 pub trait StressSink {
@@ -54,12 +54,12 @@ impl<F: FnMut(f64, &[f64])> StressSink for F {
 }
 
 /// Rainflow-counts every detail's history as it streams (ASTM E1049-85 three-point method,
-/// [`Counter`], the residue as half cycles) and keeps the Palmgren–Miner sums Σ nᵢ Sᵢ^m for
+/// [`ResponseCounter`]: peaks between samples refined, the residue as half cycles) and keeps the Palmgren–Miner sums Σ nᵢ Sᵢ^m for
 /// single-slope S-N curves N = A S^−m (Miner 1945; the damage is the sum divided by A, which
 /// cancels in comparisons of one detail's damage between solves).
 #[derive(Debug)]
 pub struct MinerSums {
-    counters: Vec<Counter>,
+    counters: Vec<ResponseCounter>,
     exponents: Vec<f64>,
     /// `sums[detail * exponents + e]`.
     sums: Vec<f64>,
@@ -69,7 +69,7 @@ impl MinerSums {
     /// Sums for `details` details and the S-N slopes `exponents` (e.g. 3 and 5).
     pub fn new(details: usize, exponents: &[f64]) -> Self {
         Self {
-            counters: (0..details).map(|_| Counter::default()).collect(),
+            counters: (0..details).map(|_| ResponseCounter::default()).collect(),
             exponents: exponents.to_vec(),
             sums: vec![0.0; details * exponents.len()],
         }
@@ -102,9 +102,7 @@ impl StressSink for MinerSums {
         let ne = self.exponents.len();
         for (d, (counter, s)) in self.counters.iter_mut().zip(stress_mpa).enumerate() {
             let (exps, sums) = (&self.exponents, &mut self.sums[d * ne..(d + 1) * ne]);
-            counter.feed(std::slice::from_ref(s), &mut |c: Cycle| {
-                add_cycle(exps, sums, c)
-            });
+            counter.push(*s, &mut |c: Cycle| add_cycle(exps, sums, c));
         }
     }
 }

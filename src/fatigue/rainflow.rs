@@ -572,6 +572,89 @@ fn close_residue(points: &[Point], work: &mut Vec<Point>, sink: &mut impl CycleS
     full
 }
 
+/// The extreme of a smooth signal between its samples, from the sample y₁ and its neighbours:
+/// the vertex of the parabola through (−Δt, y₀), (0, y₁), (Δt, y₂),
+/// y₁ − (y₂ − y₀)² / (8 (y₂ − 2y₁ + y₀)), when y₁ is a strict extreme of the three, else y₁.
+///
+/// Three-point quadratic interpolation of a sampled peak (Smith & Serra 1987, "PARSHL",
+/// Proc. ICMC, §"Peak detection"; the parabola's vertex lies within ±Δt/2 of the sample, so the
+/// correction is bounded and never moves the extreme past a neighbour). For a sinusoid sampled
+/// n times per period the sampled peak is low by up to 1 − cos(π/n) (7.6 % at n = 8, 29 % at
+/// n = 4); the vertex is off by O((2π/n)⁴): at most 0.85 % at n = 8 and 12 % at n = 4 (test
+/// `vertex_of_a_sampled_cosine`), so a response whose damage sits in modes sampled ≥ 16 times
+/// per period is counted within 0.06 % per peak.
+#[inline]
+pub fn vertex(y0: f64, y1: f64, y2: f64) -> f64 {
+    let curvature = y2 - 2.0 * y1 + y0;
+    let shift = (y2 - y0) * (y2 - y0) / (8.0 * curvature);
+    if (y1 - y0) * (y2 - y1) < 0.0 {
+        y1 - shift
+    } else {
+        y1
+    }
+}
+
+/// A [`Counter`] for a *simulated* response sampled by a time integrator: every strict extreme
+/// is replaced by its [`vertex`] before counting (the first and last samples are kept), so
+/// the peaks clipped by the sampling are recovered and the damage converges as O(Δt⁴) instead
+/// of O(Δt²) in the step. The reversal structure is unchanged: a vertex lies beyond its sample
+/// on the same side, so each strict peak stays a peak and each strict valley a valley. Samples
+/// reach the counter one step late (the next sample decides), and samples strictly inside a
+/// rise or a fall, which are never reversals, are not fed at all: the cycles' ranges, means
+/// and counts equal those of `Counter::feed` on the whole refined sequence (their `start` and
+/// `end` indices count the samples fed). Measured data are counted with [`Counter`] as they are
+/// (the `rainflow` command).
+#[derive(Debug, Clone, Default)]
+pub struct ResponseCounter {
+    counter: Counter,
+    /// The last two samples (y₀, y₁) and how many of them are held (0, 1 or 2).
+    y0: f64,
+    y1: f64,
+    held: u8,
+}
+
+impl ResponseCounter {
+    /// Feed the next sample of the response.
+    #[inline]
+    pub fn push(&mut self, y2: f64, sink: &mut impl CycleSink) {
+        let out = match self.held {
+            0 => {
+                self.held = 1;
+                self.y1 = y2;
+                return;
+            }
+            1 => {
+                self.held = 2;
+                self.y1
+            }
+            _ => {
+                let (y0, y1) = (self.y0, self.y1);
+                self.y0 = y1;
+                self.y1 = y2;
+                if (y1 - y0) * (y2 - y1) > 0.0 {
+                    // Strictly inside a rise or a fall: never a reversal.
+                    return;
+                }
+                self.counter
+                    .feed(std::slice::from_ref(&vertex(y0, y1, y2)), sink);
+                return;
+            }
+        };
+        self.counter.feed(std::slice::from_ref(&out), sink);
+        self.y0 = self.y1;
+        self.y1 = y2;
+    }
+
+    /// Feed the held sample, close the residue (half cycles, ASTM E1049 §5.4.4) and reset.
+    pub fn finish_and_reset(&mut self, sink: &mut impl CycleSink) -> Tally {
+        if self.held > 0 {
+            self.counter.feed(std::slice::from_ref(&self.y1), sink);
+        }
+        self.held = 0;
+        self.counter.finish_and_reset(sink)
+    }
+}
+
 /// Counts a whole history at once (batch form of [`Counter`]).
 pub fn count(samples: &[f64], options: Options) -> Result<Vec<Cycle>, RainflowError> {
     let mut cycles = Vec::new();
@@ -593,6 +676,88 @@ pub fn count_into(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The vertex of a cosine sampled n times per period, true peak anywhere between samples:
+    /// worst error against the closed form, computed on a fine grid of offsets (the bounds in
+    /// the doc of `vertex`, plus 1 % of themselves for the grid).
+    #[test]
+    fn vertex_of_a_sampled_cosine() {
+        for (n, raw_bound, vertex_bound) in [(4.0, 0.2929, 0.1162), (8.0, 0.07612, 0.008471)] {
+            let h = std::f64::consts::TAU / n;
+            let (mut raw, mut refined) = (0.0_f64, 0.0_f64);
+            // Offsets strictly inside (−h/2, h/2): at ±h/2 exactly two samples tie, which is a
+            // plateau (one reversal at the sample; a tie has probability zero in a response).
+            for k in 0..1000 {
+                let d = ((k as f64 + 0.5) / 1000.0 - 0.5) * h;
+                let (y0, y1, y2) = ((-h - d).cos(), (-d).cos(), (h - d).cos());
+                raw = raw.max(1.0 - y1);
+                refined = refined.max((1.0 - vertex(y0, y1, y2)).abs());
+                // A valley is refined the same way.
+                assert_eq!(vertex(-y0, -y1, -y2), -vertex(y0, y1, y2));
+            }
+            assert!((raw - raw_bound).abs() < 3e-3 * raw_bound, "{n}: raw {raw}");
+            assert!(refined <= vertex_bound * 1.01, "{n}: vertex {refined}");
+            assert!(refined > 0.9 * vertex_bound, "{n}: vertex {refined}");
+        }
+        // Not a strict extreme: the sample itself.
+        assert_eq!(vertex(1.0, 2.0, 3.0), 2.0);
+        assert_eq!(vertex(1.0, 2.0, 2.0), 2.0);
+    }
+
+    /// A sine of amplitude 10 sampled 8 times per period with its peaks between samples: the
+    /// response counter sees ranges within the vertex bound of 2a = 20, the plain counter up to
+    /// 7.6 % low; both count the same number of cycles.
+    #[test]
+    fn response_counter_recovers_clipped_peaks() {
+        let n = 8.0;
+        let samples: Vec<f64> = (0..400)
+            .map(|i| 10.0 * (std::f64::consts::TAU * (i as f64 + 0.37) / n).sin())
+            .collect();
+        let plain = count(&samples, Options::default()).unwrap();
+        let mut refined = Vec::new();
+        let mut rc = ResponseCounter::default();
+        for &y in &samples {
+            rc.push(y, &mut refined);
+        }
+        let tally = rc.finish_and_reset(&mut refined);
+        assert!(
+            tally.samples < samples.len() as u64 / 2,
+            "monotone samples are skipped"
+        );
+        // Equal ranges close as full cycles or stay as two half cycles depending on the last
+        // bits, so compare the total count and the ranges of the peak-to-valley cycles (the
+        // first and last half cycles start or end at a non-peak sample).
+        let total = |c: &[Cycle]| c.iter().map(|c| c.count).sum::<f64>();
+        assert!((total(&plain) - total(&refined)).abs() <= 0.5);
+        assert!(total(&plain) > 40.0);
+        for c in plain.iter().filter(|c| c.range > 15.0) {
+            let a = c.range;
+            assert!(
+                a < 20.0 * (1.0 - 0.01) && a > 20.0 * (1.0 - 0.0762),
+                "plain {a}"
+            );
+        }
+        for c in refined.iter().filter(|c| c.range > 15.0) {
+            assert!(
+                (c.range - 20.0).abs() < 20.0 * 0.0085,
+                "refined {}",
+                c.range
+            );
+        }
+        // Counting the refined sequence with the plain counter gives the same cycles.
+        let mut seq = vec![samples[0]];
+        seq.extend(samples.windows(3).map(|w| vertex(w[0], w[1], w[2])));
+        seq.push(samples[samples.len() - 1]);
+        let key = |c: &[Cycle]| {
+            c.iter()
+                .map(|c| (c.range, c.mean, c.count))
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(
+            key(&count(&seq, Options::default()).unwrap()),
+            key(&refined)
+        );
+    }
 
     /// ASTM E1049-85 §5.4.4, Fig. 6: the cycle list in counting order, with the indices the
     /// PyPI `rainflow` 3.2.0 `extract_cycles` gives for the same series (checked by hand

@@ -35,6 +35,13 @@
 //! at the band's left end). Lines keep their double-indexed frequencies, so the period is still
 //! T0 = N/Δn and each sample's band periodogram still equals S(n_c)Δn (ergodicity).
 //!
+//! Precision: the line amplitudes are computed in f64 and rounded once to f32 for the inverse
+//! FFT (rustfft, single precision: 2.2× faster than f64 at L = 2^17 here, half the memory
+//! traffic); the samples are accumulated in f64. The FFT's rounding error is O(ε₃₂ log₂ L)
+//! of the record's RMS (Higham 2002, "Accuracy and stability of numerical algorithms", §24.1),
+//! ~1e-6 here: far below the sampling error of any synthesised statistic (a band periodogram
+//! is reproduced within 2e-3 of S Δn, test `one_period_reproduces_cross_spectra_deodatis`).
+//!
 //! Factorisation: H is computed once per wind state on a log-spaced table of frequencies
 //! ([`DEFAULT_NODES_PER_DECADE`] per decade) and interpolated linearly in ln n at each line: the
 //! spectra are smooth in ln n, and at 40 nodes per decade the relative error of the
@@ -43,7 +50,7 @@
 
 use super::{FieldError, check_len, positive};
 use rand::{Rng, RngExt};
-use rustfft::num_complex::Complex64;
+use rustfft::num_complex::{Complex32, Complex64};
 use rustfft::{Fft, FftPlanner};
 use std::sync::Arc;
 
@@ -202,8 +209,8 @@ impl SpectralFactor {
 
 /// Caller-owned scratch for [`Synthesizer`]: the FFT buffer, FFT scratch and one sample's phases.
 pub struct SynthesisWorkspace {
-    buf: Vec<Complex64>,
-    scratch: Vec<Complex64>,
+    buf: Vec<Complex32>,
+    scratch: Vec<Complex32>,
     /// e^{iφ_k}, k = 1..=K (index k − 1), the double-indexed lines.
     phases: Vec<Complex64>,
     /// e^{iφ_mk} of the single-indexed low lines: index (k − 1)·N + m.
@@ -215,7 +222,7 @@ pub struct SynthesisWorkspace {
 pub struct Synthesizer {
     grid: SynthesisGrid,
     dim: usize,
-    fft: Arc<dyn Fft<f64>>,
+    fft: Arc<dyn Fft<f32>>,
     /// Table node frequencies (Hz), log-spaced from the first line to the cut-off.
     nodes_hz: Vec<f64>,
     /// For line k (index k − 1): the table interval and the weight of its upper node.
@@ -302,7 +309,7 @@ impl Synthesizer {
             let first = low_lines.max(((k - 1) / dim) * dim) + 1;
             line_node[k - 1] == line_node[first - 1] && line_weight[k - 1] == line_weight[first - 1]
         }));
-        let fft = FftPlanner::new().plan_fft_inverse(grid.period_len);
+        let fft = FftPlanner::<f32>::new().plan_fft_inverse(grid.period_len);
         Ok(Self {
             grid,
             dim,
@@ -335,8 +342,8 @@ impl Synthesizer {
     /// A workspace sized for this synthesiser.
     pub fn workspace(&self) -> SynthesisWorkspace {
         SynthesisWorkspace {
-            buf: vec![Complex64::new(0.0, 0.0); self.grid.period_len],
-            scratch: vec![Complex64::new(0.0, 0.0); self.fft.get_inplace_scratch_len()],
+            buf: vec![Complex32::new(0.0, 0.0); self.grid.period_len],
+            scratch: vec![Complex32::new(0.0, 0.0); self.fft.get_inplace_scratch_len()],
             phases: vec![Complex64::new(1.0, 0.0); self.grid.lines()],
             phases_low: vec![Complex64::new(1.0, 0.0); self.low_lines * self.dim],
         }
@@ -562,34 +569,34 @@ impl Synthesizer {
                     let out_b = &mut tail[..steps];
                     for (((oa, ob), z), &wp) in out_a.iter_mut().zip(out_b).zip(re_part).zip(w) {
                         let keep = wp == 0.0;
-                        let (a, b) = (*oa + wp * z.re, *ob + wp * z.im);
+                        let (a, b) = (*oa + wp * f64::from(z.re), *ob + wp * f64::from(z.im));
                         *oa = if keep { *oa } else { a };
                         *ob = if keep { *ob } else { b };
                     }
                 }
                 Some(w) => {
                     for ((o, z), &wp) in out_a.iter_mut().zip(re_part).zip(w) {
-                        let a = *o + wp * z.re;
+                        let a = *o + wp * f64::from(z.re);
                         *o = if wp == 0.0 { *o } else { a };
                     }
                 }
                 None if overwrite => {
                     for (o, z) in out_a.iter_mut().zip(re_part) {
-                        *o = z.re;
+                        *o = f64::from(z.re);
                     }
                     if im_part {
                         for (o, z) in tail[..steps].iter_mut().zip(re_part) {
-                            *o = z.im;
+                            *o = f64::from(z.im);
                         }
                     }
                 }
                 None => {
                     for (o, z) in out_a.iter_mut().zip(re_part) {
-                        *o += z.re;
+                        *o += f64::from(z.re);
                     }
                     if im_part {
                         for (o, z) in tail[..steps].iter_mut().zip(re_part) {
-                            *o += z.im;
+                            *o += f64::from(z.im);
                         }
                     }
                 }
@@ -621,10 +628,10 @@ impl Synthesizer {
             None => (a, 0.0),
         };
         // Only lines 1..=K and their mirrors are written below; clear the rest.
-        ws.buf[0] = Complex64::new(0.0, 0.0);
+        ws.buf[0] = Complex32::new(0.0, 0.0);
         ws.buf[lines + 1..len - lines]
             .iter_mut()
-            .for_each(|z| *z = Complex64::new(0.0, 0.0));
+            .for_each(|z| *z = Complex32::new(0.0, 0.0));
         // Low lines, single-indexed: A_j(k) = ½√(2 δn) Σ_{m≤j} H_jm(n_k) e^{iφ_mk}.
         let amp_low = 0.5 * (2.0 * self.grid.df_hz()).sqrt();
         let top = a.max(rb) + 1;
@@ -648,8 +655,8 @@ impl Synthesizer {
             }
             let (za, zb) = (za * amp_low, zb * (amp_low * sb));
             // Z = X_a + i X_b at k, conj(X_a) + i conj(X_b) at L − k.
-            ws.buf[k] = za + Complex64::i() * zb;
-            ws.buf[len - k] = za.conj() + Complex64::i() * zb.conj();
+            ws.buf[k] = single(za + Complex64::i() * zb);
+            ws.buf[len - k] = single(za.conj() + Complex64::i() * zb.conj());
         }
         let amp = 0.5 * (2.0 * self.band_hz()).sqrt();
         let (ra, rbo) = (a * n, rb * n);
@@ -682,8 +689,9 @@ impl Synthesizer {
                 let e = ph[j];
                 let (c, d) = (amp * ha, amp * hb);
                 // (c + i d) e^{+iφ} at k and (c + i d) e^{−iφ} at L − k.
-                fwd[j] = Complex64::new(c * e.re - d * e.im, c * e.im + d * e.re);
-                back[count - 1 - j] = Complex64::new(c * e.re + d * e.im, d * e.re - c * e.im);
+                fwd[j] = Complex32::new((c * e.re - d * e.im) as f32, (c * e.im + d * e.re) as f32);
+                back[count - 1 - j] =
+                    Complex32::new((c * e.re + d * e.im) as f32, (d * e.re - c * e.im) as f32);
             }
             k0 = k1 + 1;
         }
@@ -697,6 +705,12 @@ impl Synthesizer {
             self.fft.process_with_scratch(&mut ws.buf, &mut ws.scratch);
         }
     }
+}
+
+/// A line amplitude computed in f64, rounded once for the single-precision FFT.
+#[inline(always)]
+fn single(z: Complex64) -> Complex32 {
+    Complex32::new(z.re as f32, z.im as f32)
 }
 
 #[cfg(test)]

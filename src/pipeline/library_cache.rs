@@ -20,8 +20,10 @@ use crate::output::{AtomicFile, OutputError};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// Bumped whenever the samples' meaning or format changes.
-const FORMAT: u32 = 1;
+/// Bumped whenever the samples' meaning or format changes, and whenever the simulation that
+/// produces them does within one crate version (2: rainflow of the response with refined
+/// peaks, `ResponseCounter`).
+const FORMAT: u32 = 2;
 
 /// The study sections the samples depend on (module doc).
 const SECTIONS: [&str; 7] = [

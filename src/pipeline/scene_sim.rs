@@ -17,7 +17,8 @@
 //!   solver over the whole window (the vehicles let through in its open and restricted hours are added
 //!   by the physics model from the library, at the wind bin of each step).
 //!
-//! Stress cycles go to a [`SpectrumSink`]: rainflow per detail (ASTM E1049, residue as half
+//! Stress cycles go to a [`SpectrumSink`]: rainflow per detail (ASTM E1049, peaks between
+//! the solver's samples refined by [`crate::fatigue::rainflow::vertex`], residue as half
 //! cycles) into geometric range bins of ratio [`BIN_RATIO`], each represented by its geometric
 //! centre. Binning error: |ΔS/S| ≤ ½ ln r = 0.1 %, so a bin's S^m is within m × 0.1 % (0.5 %
 //! for m = 5), and errors of either sign average out over many bins. Ranges below
@@ -30,10 +31,10 @@ use super::physics::{StormResponse, StormSolver};
 use crate::aero::{Admittance, Coupling, WindSide};
 use crate::dynamics::modal_wind::SpeedModel;
 use crate::dynamics::{
-    ForcingSettings, HurricaneForcing, ModalPassage, PassageOptions, SolverOptions, StressSink,
-    solve_modal_passage, solve_passage,
+    ForcingSettings, HurricaneForcing, ModalPassage, PassageOptions, PassageWorkspace,
+    SolverOptions, StressSink, solve_modal_passage, solve_passage,
 };
-use crate::fatigue::rainflow::{Counter, Cycle};
+use crate::fatigue::rainflow::{Cycle, ResponseCounter};
 use crate::fatigue::spectrum::Spectrum;
 use crate::fields::csd::SynthesisGrid;
 use crate::fields::hurricane::Passage;
@@ -43,7 +44,7 @@ use crate::sampler::hazard::StormEvent;
 use crate::scene::{Scene, StationaryField, storm_side};
 use crate::study::fields::Fluctuations;
 use crate::{Error, Result};
-use std::sync::OnceLock;
+use std::sync::{Mutex, OnceLock};
 
 /// Ratio of consecutive range bins.
 pub const BIN_RATIO: f64 = 1.002;
@@ -52,7 +53,7 @@ pub const MIN_RANGE_MPA: f64 = 0.01;
 
 /// Rainflow per detail into geometric range bins (module doc).
 pub struct SpectrumSink {
-    counters: Vec<Counter>,
+    counters: Vec<ResponseCounter>,
     bins: Vec<Vec<f64>>,
     ln_ratio: f64,
 }
@@ -60,7 +61,7 @@ pub struct SpectrumSink {
 impl SpectrumSink {
     pub fn new(details: usize) -> Self {
         Self {
-            counters: (0..details).map(|_| Counter::default()).collect(),
+            counters: (0..details).map(|_| ResponseCounter::default()).collect(),
             bins: vec![Vec::new(); details],
             ln_ratio: BIN_RATIO.ln(),
         }
@@ -104,9 +105,7 @@ impl StressSink for SpectrumSink {
             .zip(self.bins.iter_mut())
             .zip(stress_mpa)
         {
-            counter.feed(std::slice::from_ref(s), &mut |c: Cycle| {
-                Self::add(bins, ln_ratio, c)
-            });
+            counter.push(*s, &mut |c: Cycle| Self::add(bins, ln_ratio, c));
         }
     }
 }
@@ -123,6 +122,10 @@ pub struct SceneSimulator<'s> {
     order: Vec<usize>,
     /// The modal storm forcing per wind side (towards +y, −y), built on first use.
     forcing: [OnceLock<HurricaneForcing>; 2],
+    /// Passage buffers per wind side (some 50 MB each), reused from storm to storm: at most
+    /// one per thread is ever created. Every buffer is overwritten before it is read, so which
+    /// one a storm gets does not change its result.
+    workspaces: [Mutex<Vec<PassageWorkspace>>; 2],
 }
 
 /// Highest deck-height mean speed a storm forcing covers (m/s): above a category-5 storm's
@@ -171,6 +174,7 @@ impl<'s> SceneSimulator<'s> {
             roads,
             order,
             forcing: [OnceLock::new(), OnceLock::new()],
+            workspaces: [Mutex::new(Vec::new()), Mutex::new(Vec::new())],
         })
     }
 
@@ -368,8 +372,14 @@ impl StormSolver for SceneSimulator<'_> {
                     forcing,
                     options: PassageOptions::default(),
                 };
-                let mut ws = forcing.passage_workspace();
-                solve_modal_passage(&setup, &passage, rng, &mut ws, &mut sink)?
+                let pool = &self.workspaces[usize::from(side == WindSide::TowardNegativeY)];
+                let taken = pool.lock().ok().and_then(|mut p| p.pop());
+                let mut ws = taken.unwrap_or_else(|| forcing.passage_workspace());
+                let report = solve_modal_passage(&setup, &passage, rng, &mut ws, &mut sink);
+                if let Ok(mut p) = pool.lock() {
+                    p.push(ws);
+                }
+                report?
             }
             _ => {
                 let wind = scene.hurricane_wind(&passage, rng)?;

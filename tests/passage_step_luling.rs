@@ -1,0 +1,144 @@
+//! The wind-only passage solver's default step on the default study's bridge (issue #5):
+//! `studies/luling.toml` (30 modes 0.24–3.79 Hz, 3 details), storms drawn from its hazard.
+//!
+//! * `luling_passage_damage_converged_at_default_step`: the default step is 4 steps per period
+//!   of the 3.79 Hz mode on the 0.25 s forcing grid, Δt = 0.25/4 s; rainflow Miner sums Σ n S^m (m = 3, 5)
+//!   of every detail at the default step against 32 sub-steps, for three sampled passages
+//!   with peak deck wind above 30 m/s: within 0.15 % (measured worst 0.069 %, mean −0.054 %
+//!   over ten passages; the table in `PassageOptions`' doc). The same sums with the sampled
+//!   peaks counted as they are (no vertex refinement) err by about 1 %: the test also checks
+//!   that the refinement is what makes the coarse step converged.
+
+use stormlife::aero::WindSide;
+use stormlife::dynamics::{
+    ForcingSettings, HurricaneForcing, ModalPassage, PassageOptions, StressSink,
+    solve_modal_passage,
+};
+use stormlife::fatigue::rainflow::{Counter, Cycle};
+use stormlife::fields::csd::SynthesisGrid;
+use stormlife::fields::hurricane::Passage;
+use stormlife::random::{Purpose, stream};
+use stormlife::scene::{Scene, storm_side};
+
+/// Σ n S^m for m = 3, 5 per detail, from the refined counter (`MinerSums`) or the plain one.
+struct Sums {
+    refined: stormlife::dynamics::MinerSums,
+    plain: Vec<Counter>,
+    plain_sums: Vec<f64>,
+}
+
+impl StressSink for Sums {
+    fn push(&mut self, t: f64, s: &[f64]) {
+        self.refined.push(t, s);
+        for (d, (c, &x)) in self.plain.iter_mut().zip(s).enumerate() {
+            let sums = &mut self.plain_sums[2 * d..2 * d + 2];
+            c.feed(&[x], &mut |c: Cycle| {
+                sums[0] += c.count * c.range.powi(3);
+                sums[1] += c.count * c.range.powi(5);
+            });
+        }
+    }
+}
+
+impl Sums {
+    fn new(details: usize) -> Self {
+        Self {
+            refined: stormlife::dynamics::MinerSums::new(details, &[3.0, 5.0]),
+            plain: (0..details).map(|_| Counter::default()).collect(),
+            plain_sums: vec![0.0; 2 * details],
+        }
+    }
+
+    fn finish(mut self) -> (Vec<f64>, Vec<f64>) {
+        for (d, c) in self.plain.iter_mut().enumerate() {
+            let sums = &mut self.plain_sums[2 * d..2 * d + 2];
+            c.finish_and_reset(&mut |c: Cycle| {
+                sums[0] += c.count * c.range.powi(3);
+                sums[1] += c.count * c.range.powi(5);
+            });
+        }
+        (self.refined.finish(), self.plain_sums)
+    }
+}
+
+fn luling() -> Scene {
+    Scene::load(std::path::Path::new("studies/luling.toml"), None).unwrap()
+}
+
+fn forcing(scene: &Scene, passage: &Passage, side: WindSide) -> HurricaneForcing {
+    let wind = scene.wind.as_ref().unwrap();
+    let grid = SynthesisGrid::new(passage.dt_s, passage.len(), wind.cutoff_hz, None).unwrap();
+    let mut settings = ForcingSettings::new(grid);
+    settings.nodes_per_decade = wind.nodes_per_decade;
+    HurricaneForcing::new(
+        &scene.deck,
+        scene.deck_aero(side).unwrap(),
+        wind.turbulence,
+        settings,
+        110.0,
+    )
+    .unwrap()
+}
+
+#[test]
+fn luling_passage_damage_converged_at_default_step() {
+    let scene = luling();
+    let axis = scene.site.as_ref().unwrap().bridge_axis_deg;
+    let details = scene.deck.details();
+    let mut checked = 0;
+    for s in 0..200u64 {
+        let mut rng = stream(7, s, Purpose::HurricaneField, 1);
+        let event = scene.sample_storm(&mut rng).unwrap();
+        let passage = scene.passage(&event.storm, None).unwrap();
+        let peak = passage.mean_speed_mps.iter().copied().fold(0.0, f64::max);
+        if peak < 30.0 {
+            continue;
+        }
+        let side = storm_side(&passage, axis);
+        let forcing = forcing(&scene, &passage, side);
+        let mut ws = forcing.passage_workspace();
+        let mut solve = |options: PassageOptions| {
+            let setup = ModalPassage {
+                deck: &scene.deck,
+                aero: scene.deck_aero(side).unwrap(),
+                forcing: &forcing,
+                options,
+            };
+            let mut rng = stream(9, s, Purpose::HurricaneField, 0);
+            let mut sink = Sums::new(details);
+            let report =
+                solve_modal_passage(&setup, &passage, &mut rng, &mut ws, &mut sink).unwrap();
+            (report.dt_s, sink.finish())
+        };
+        let (dt_fine, (reference, _)) = solve(PassageOptions {
+            dt_s: Some(0.25 / 32.0),
+            ..PassageOptions::default()
+        });
+        let (dt, (refined, plain)) = solve(PassageOptions::default());
+        assert_eq!(dt_fine, 0.25 / 32.0);
+        assert_eq!(dt, 0.25 / 4.0, "4 steps per period of the 3.79 Hz mode");
+        let mut plain_worst = 0.0_f64;
+        for (k, ((a, p), r)) in refined.iter().zip(&plain).zip(&reference).enumerate() {
+            assert!(*r > 0.0);
+            let rel = a / r - 1.0;
+            eprintln!(
+                "storm {s} (peak {peak:.1} m/s) detail {} m = {}: refined {:+.4} %, plain {:+.4} %",
+                k / 2,
+                3 + 2 * (k % 2),
+                100.0 * rel,
+                100.0 * (p / r - 1.0)
+            );
+            assert!(rel.abs() < 1.5e-3, "storm {s}, sum {k}: {a} vs {r}");
+            plain_worst = plain_worst.max((p / r - 1.0).abs());
+        }
+        assert!(
+            plain_worst > 5e-3,
+            "without refinement the step errs: {plain_worst}"
+        );
+        checked += 1;
+        if checked == 3 {
+            return;
+        }
+    }
+    panic!("fewer than three storms above 30 m/s in 200 draws");
+}
