@@ -17,6 +17,7 @@ use stormlife::dynamics::{
 use stormlife::fatigue::rainflow::{Counter, Cycle};
 use stormlife::fields::csd::SynthesisGrid;
 use stormlife::fields::hurricane::Passage;
+use stormlife::pipeline::scene_sim::STORM_FORCING_MAX_MPS;
 use stormlife::random::{Purpose, stream};
 use stormlife::scene::{Scene, storm_side};
 
@@ -27,15 +28,18 @@ struct Sums {
     plain_sums: Vec<f64>,
 }
 
+/// Σ n S³ and Σ n S⁵ of one detail.
+fn add(sums: &mut [f64], c: Cycle) {
+    sums[0] += c.count * c.range.powi(3);
+    sums[1] += c.count * c.range.powi(5);
+}
+
 impl StressSink for Sums {
     fn push(&mut self, t: f64, s: &[f64]) {
         self.refined.push(t, s);
         for (d, (c, &x)) in self.plain.iter_mut().zip(s).enumerate() {
             let sums = &mut self.plain_sums[2 * d..2 * d + 2];
-            c.feed(&[x], &mut |c: Cycle| {
-                sums[0] += c.count * c.range.powi(3);
-                sums[1] += c.count * c.range.powi(5);
-            });
+            c.feed(&[x], &mut |c: Cycle| add(sums, c));
         }
     }
 }
@@ -52,10 +56,7 @@ impl Sums {
     fn finish(mut self) -> (Vec<f64>, Vec<f64>) {
         for (d, c) in self.plain.iter_mut().enumerate() {
             let sums = &mut self.plain_sums[2 * d..2 * d + 2];
-            c.finish_and_reset(&mut |c: Cycle| {
-                sums[0] += c.count * c.range.powi(3);
-                sums[1] += c.count * c.range.powi(5);
-            });
+            c.finish_and_reset(&mut |c: Cycle| add(sums, c));
         }
         (self.refined.finish(), self.plain_sums)
     }
@@ -65,6 +66,7 @@ fn luling() -> Scene {
     Scene::load(std::path::Path::new("studies/luling.toml"), None).unwrap()
 }
 
+/// The storm forcing as the life cycle builds it (`SceneSimulator`).
 fn forcing(scene: &Scene, passage: &Passage, side: WindSide) -> HurricaneForcing {
     let wind = scene.wind.as_ref().unwrap();
     let grid = SynthesisGrid::new(passage.dt_s, passage.len(), wind.cutoff_hz, None).unwrap();
@@ -75,7 +77,7 @@ fn forcing(scene: &Scene, passage: &Passage, side: WindSide) -> HurricaneForcing
         scene.deck_aero(side).unwrap(),
         wind.turbulence,
         settings,
-        110.0,
+        STORM_FORCING_MAX_MPS,
     )
     .unwrap()
 }

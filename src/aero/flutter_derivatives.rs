@@ -215,8 +215,7 @@ pub fn theodorsen(k: f64) -> (f64, f64) {
         return theodorsen_series(k);
     }
     let table = theodorsen_table();
-    let h = (hi / lo).ln() / (THEODORSEN_TABLE_NODES - 1) as f64;
-    let s = (k / lo).ln() / h;
+    let s = (k / lo).ln() / theodorsen_table_step();
     // Nodes i−1, i, i+1, i+2 around s ∈ [i, i+1], kept inside the table.
     let i = (s.floor() as usize).clamp(1, THEODORSEN_TABLE_NODES - 3);
     let t = s - i as f64;
@@ -239,11 +238,16 @@ pub const THEODORSEN_TABLE_K: (f64, f64) = (1e-3, 20.0);
 /// Nodes of that table, uniform in ln k.
 pub const THEODORSEN_TABLE_NODES: usize = 2048;
 
+/// Node spacing of that table in ln k.
+fn theodorsen_table_step() -> f64 {
+    let (lo, hi) = THEODORSEN_TABLE_K;
+    (hi / lo).ln() / (THEODORSEN_TABLE_NODES - 1) as f64
+}
+
 fn theodorsen_table() -> &'static [(f64, f64)] {
     static TABLE: std::sync::OnceLock<Vec<(f64, f64)>> = std::sync::OnceLock::new();
     TABLE.get_or_init(|| {
-        let (lo, hi) = THEODORSEN_TABLE_K;
-        let h = (hi / lo).ln() / (THEODORSEN_TABLE_NODES - 1) as f64;
+        let (lo, h) = (THEODORSEN_TABLE_K.0, theodorsen_table_step());
         (0..THEODORSEN_TABLE_NODES)
             .map(|i| theodorsen_series((lo.ln() + h * i as f64).exp()))
             .collect()

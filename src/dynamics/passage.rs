@@ -42,8 +42,8 @@ use std::time::Instant;
 /// modal response at the grid times does not depend on the sub-step; the sub-steps only sample
 /// the stress between them, and the step is judged by the fatigue damage it yields. The sinks
 /// count the sampled stress with each strict peak refined to its parabolic vertex
-/// ([`crate::fatigue::rainflow::vertex`]), which turns the O(Δt²) clipping of peaks into an
-/// O(Δt⁴) error. Measured, rainflow (ASTM E1049) Miner sums Σ n S^m against 32 sub-steps per
+/// ([`crate::fatigue::rainflow::vertex`]): a clipped peak errs by O(Δt²), its vertex by
+/// O(Δt⁴), and the damage below converges about as Δt^3.5 (refined) against Δt² (sampled). Measured, rainflow (ASTM E1049) Miner sums Σ n S^m against 32 sub-steps per
 /// 0.25 s, worst of details × passages / mean:
 ///
 /// * `studies/luling.toml` (30 modes 0.24–3.79 Hz, 3 details), 10 sampled passages with peak

@@ -596,8 +596,9 @@ pub fn vertex(y0: f64, y1: f64, y2: f64) -> f64 {
 
 /// A [`Counter`] for a *simulated* response sampled by a time integrator: every strict extreme
 /// is replaced by its [`vertex`] before counting (the first and last samples are kept), so
-/// the peaks clipped by the sampling are recovered and the damage converges as O(Δt⁴) instead
-/// of O(Δt²) in the step. The reversal structure is unchanged: a vertex lies beyond its sample
+/// the peaks clipped by the sampling are recovered: a clipped peak errs by O(Δt²), a vertex by
+/// O(Δt⁴) (the damage of the default study's storm passages then converges about as Δt^3.5,
+/// `PassageOptions`' table). The reversal structure is unchanged: a vertex lies beyond its sample
 /// on the same side, so each strict peak stays a peak and each strict valley a valley. Samples
 /// reach the counter one step late (the next sample decides), and samples strictly inside a
 /// rise or a fall, which are never reversals, are not fed at all: the cycles' ranges, means
@@ -617,32 +618,24 @@ impl ResponseCounter {
     /// Feed the next sample of the response.
     #[inline]
     pub fn push(&mut self, y2: f64, sink: &mut impl CycleSink) {
+        let (y0, y1) = (self.y0, self.y1);
+        self.y0 = y1;
+        self.y1 = y2;
         let out = match self.held {
             0 => {
                 self.held = 1;
-                self.y1 = y2;
                 return;
             }
+            // The first sample is the start, fed as it is.
             1 => {
                 self.held = 2;
-                self.y1
+                y1
             }
-            _ => {
-                let (y0, y1) = (self.y0, self.y1);
-                self.y0 = y1;
-                self.y1 = y2;
-                if (y1 - y0) * (y2 - y1) > 0.0 {
-                    // Strictly inside a rise or a fall: never a reversal.
-                    return;
-                }
-                self.counter
-                    .feed(std::slice::from_ref(&vertex(y0, y1, y2)), sink);
-                return;
-            }
+            // Strictly inside a rise or a fall: never a reversal.
+            _ if (y1 - y0) * (y2 - y1) > 0.0 => return,
+            _ => vertex(y0, y1, y2),
         };
         self.counter.feed(std::slice::from_ref(&out), sink);
-        self.y0 = self.y1;
-        self.y1 = y2;
     }
 
     /// Feed the held sample, close the residue (half cycles, ASTM E1049 §5.4.4) and reset.
@@ -695,6 +688,8 @@ mod tests {
                 // A valley is refined the same way.
                 assert_eq!(vertex(-y0, -y1, -y2), -vertex(y0, y1, y2));
             }
+            // The offsets nearest ±h/2 are 0.0005 h inside, where 1 − cos is smaller by
+            // sin(h/2)·0.0005 h: 1.9e-3 of the bound at n = 4, 1.4e-3 at n = 8.
             assert!((raw - raw_bound).abs() < 3e-3 * raw_bound, "{n}: raw {raw}");
             assert!(refined <= vertex_bound * 1.01, "{n}: vertex {refined}");
             assert!(refined > 0.9 * vertex_bound, "{n}: vertex {refined}");

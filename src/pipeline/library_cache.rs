@@ -22,7 +22,7 @@ use std::path::{Path, PathBuf};
 
 /// Bumped whenever the samples' meaning or format changes, and whenever the simulation that
 /// produces them does within one crate version (2: rainflow of the response with refined
-/// peaks, `ResponseCounter`).
+/// peaks, `ResponseCounter`, and the wind synthesis' single-precision FFT).
 const FORMAT: u32 = 2;
 
 /// The study sections the samples depend on (module doc).
