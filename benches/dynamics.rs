@@ -334,7 +334,7 @@ fn hurricane_modal(c: &mut Criterion) {
         "hurricane_modal: set-up {:.2} s (once per study); {steps} samples, Ū {min:.1}–{max:.1} m/s, speed nodes {:?}, used {:?}",
         started.elapsed().as_secs_f64(),
         forcing.speed_nodes_mps(),
-        forcing.select_nodes(min, max).nodes,
+        forcing.select_nodes(min, max).unwrap().speeds_mps,
     );
     let setup = ModalPassage {
         deck: &deck,
@@ -440,7 +440,7 @@ fn hurricane_modal(c: &mut Criterion) {
         let mut ws = forcing.passage_workspace();
         eprintln!(
             "hurricane_8h_modal/{name}: speed nodes used {:?}",
-            forcing.select_nodes(min, max).nodes.len()
+            forcing.select_nodes(min, max).unwrap().speeds_mps.len()
         );
         on_cpu(
             &format!("hurricane_8h_modal/{name}"),

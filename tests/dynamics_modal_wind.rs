@@ -29,7 +29,9 @@
 
 use std::f64::consts::PI;
 use stormlife::aero::{SectionCoefficients, WindSide};
-use stormlife::dynamics::modal_wind::{DEFAULT_NODE_RATIO, SpeedInterpolation, SpeedModel};
+use stormlife::dynamics::modal_wind::{
+    DEFAULT_NODE_RATIO, DEFAULT_PASSAGE_NODE_TOLERANCE, SpeedInterpolation, SpeedModel,
+};
 use stormlife::dynamics::oracle::{sdof_variance, synthetic_cable_stayed_deck};
 use stormlife::dynamics::{
     DeckAero, ForcingSettings, HurricaneForcing, MinerSums, ModalPassage, ModalWind, NodalWind,
@@ -193,18 +195,23 @@ fn modal_forces_match_nodal_path() {
     }
 }
 
-/// Worst relative error of the realised S̃_X against the target S_X over speeds 5–50 m/s (25,
-/// log-spaced) and frequencies 1 mHz – 1.9 Hz (41, log-spaced): on the diagonal, and off it per
-/// √(S_jj S_kk). Returns (worst diagonal, worst off-diagonal, worst diagonal per speed).
-fn interpolation_errors(forcing: &HurricaneForcing, modes: usize) -> (f64, f64, Vec<(f64, f64)>) {
-    let selection = forcing.select_nodes(5.0, 50.0);
+/// Worst relative error of the realised S̃_X against the target S_X for a passage spanning
+/// speeds lo–hi m/s, over 25 log-spaced speeds in it and frequencies 1 mHz – 1.9 Hz (41,
+/// log-spaced): on the diagonal, and off it per √(S_jj S_kk). Returns (worst diagonal, worst
+/// off-diagonal, worst diagonal per speed).
+fn interpolation_errors(
+    forcing: &HurricaneForcing,
+    modes: usize,
+    (lo, hi): (f64, f64),
+) -> (f64, f64, Vec<(f64, f64)>) {
+    let selection = forcing.select_nodes(lo, hi).unwrap();
     let model = forcing.model();
     let mut scratch = model.scratch();
     let mut target = vec![0.0; modes * modes];
     let (mut worst_diag, mut worst_off) = (0.0_f64, 0.0_f64);
     let mut per_speed = Vec::new();
     for iu in 0..=24 {
-        let u = 5.0 * 10f64.powf(iu as f64 / 24.0);
+        let u = lo * (hi / lo).powf(iu as f64 / 24.0);
         let mut here = 0.0_f64;
         for jf in 0..=40 {
             let n = 1e-3 * 1900f64.powf(jf as f64 / 40.0);
@@ -232,6 +239,47 @@ fn interpolation_errors(forcing: &HurricaneForcing, modes: usize) -> (f64, f64, 
     (worst_diag, worst_off, per_speed)
 }
 
+/// Reference: the target S_X(n; U) (module doc of `modal_wind`) for passages whose mean speed
+/// spans narrow to wide ranges, with the default speed model (nodes placed per passage,
+/// tolerance 1e-3 in H). The node counts are the a-priori bound's (`passage_node_count`: 2
+/// nodes up to a speed ratio of 1.107, 3 to 1.52, 4 to 2.41, 5 to 4.0, 7 over the factor 10),
+/// and the realised S̃_X is within 1 % of the target over each range, as the fixed r = 1.5
+/// nodes are over 5–50 m/s (the bound is 0.2 % in S; the factor tables add their 0.2 % floor;
+/// measured 0.15–0.30 %, against 0.44 % for the fixed nodes).
+#[test]
+fn passage_nodes_interpolation_error_bound() {
+    let modes = 12;
+    let deck = synthetic_cable_stayed_deck(modes);
+    let aero = aero(&deck);
+    let grid = SynthesisGrid::new(0.25, 115_201, 1.9, None).unwrap();
+    let settings = ForcingSettings::new(grid);
+    assert_eq!(
+        settings.speed,
+        SpeedModel::PassageNodes {
+            tolerance: DEFAULT_PASSAGE_NODE_TOLERANCE,
+            lowest_node_mps: 2.0
+        }
+    );
+    let forcing = HurricaneForcing::new(&deck, &aero, turbulence(), settings, 110.0).unwrap();
+    for ((lo, hi), nodes) in [
+        ((30.0, 30.0), 1),
+        ((30.0, 33.0), 2),
+        ((30.0, 45.0), 3),
+        ((20.0, 48.0), 4),
+        ((12.0, 47.0), 5),
+        ((5.0, 50.0), 7),
+    ] {
+        let selection = forcing.select_nodes(lo, hi).unwrap();
+        assert_eq!(selection.speeds_mps.len(), nodes, "{lo}–{hi} m/s");
+        let (first, last) = (selection.speeds_mps[0], selection.speeds_mps[nodes - 1]);
+        assert!(first >= lo * (1.0 - 1e-12) && last <= hi * (1.0 + 1e-12));
+        let (d, o, _) = interpolation_errors(&forcing, modes, (lo, hi));
+        eprintln!("{lo}–{hi} m/s: {nodes} nodes, worst diag {d:.2e}, off {o:.2e}");
+        assert!(d < 0.01, "{lo}–{hi} m/s: diagonal error {d}");
+        assert!(o < 0.01, "{lo}–{hi} m/s: off-diagonal error {o}");
+    }
+}
+
 #[test]
 fn lagrange_interpolation_error_bound() {
     let modes = 12;
@@ -240,14 +288,6 @@ fn lagrange_interpolation_error_bound() {
     let (dt, steps) = (0.25, 115_201);
     let grid = SynthesisGrid::new(dt, steps, 1.9, None).unwrap();
     let settings = ForcingSettings::new(grid);
-    assert_eq!(
-        settings.speed,
-        SpeedModel::Evolutionary {
-            interpolation: SpeedInterpolation::Lagrange,
-            node_ratio: DEFAULT_NODE_RATIO,
-            lowest_node_mps: 2.0
-        }
-    );
     // The default (r = 1.5) within 1 % (measured 0.44 %); r = 2 within 5 % (measured 4.3 %,
     // at the ends of the speed range); the hats of EvolutionaryWind (r = 1.25) within 2 %.
     for (interpolation, node_ratio, bound) in [
@@ -264,7 +304,7 @@ fn lagrange_interpolation_error_bound() {
             ..settings
         };
         let forcing = HurricaneForcing::new(&deck, &aero, turbulence(), settings, 50.0).unwrap();
-        let (d, o, per) = interpolation_errors(&forcing, modes);
+        let (d, o, per) = interpolation_errors(&forcing, modes, (5.0, 50.0));
         eprintln!(
             "{interpolation:?} r {node_ratio}: nodes {:?}; worst diag {d:.2e}, off {o:.2e}; per speed {:?}",
             forcing.speed_nodes_mps(),

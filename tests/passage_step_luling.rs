@@ -1,13 +1,13 @@
 //! The wind-only passage solver's default step on the default study's bridge (issue #5):
 //! `studies/luling.toml` (30 modes 0.24–3.79 Hz, 3 details), storms drawn from its hazard.
 //!
-//! * `luling_passage_damage_converged_at_default_step`: the default step is 4 steps per period
-//!   of the 3.79 Hz mode on the 0.25 s forcing grid, Δt = 0.25/4 s; rainflow Miner sums Σ n S^m (m = 3, 5)
-//!   of every detail at the default step against 32 sub-steps, for three sampled passages
-//!   with peak deck wind above 30 m/s: within 0.15 % (measured worst 0.069 %, mean −0.054 %
-//!   over ten passages; the table in `PassageOptions`' doc). The same sums with the sampled
-//!   peaks counted as they are (no vertex refinement) err by about 1 %: the test also checks
-//!   that the refinement is what makes the coarse step converged.
+//! * `luling_passage_damage_converged_at_default_step`: the default step is 3 steps per period
+//!   of the 3.79 Hz mode on the 0.25 s forcing grid, Δt = 0.25/3 s; rainflow Miner sums Σ n S^m
+//!   (m = 3, 5) of every detail at the default step against 32 sub-steps, for three sampled
+//!   passages with peak deck wind above 30 m/s: within 0.3 % (measured worst 0.19 %, mean
+//!   −0.16 % over ten passages; the table in `PassageOptions`' doc). The same sums with the
+//!   sampled peaks counted as they are (no vertex refinement) err by about 2 %: the test also
+//!   checks that the refinement is what makes the coarse step converged.
 
 use stormlife::aero::WindSide;
 use stormlife::dynamics::{
@@ -118,7 +118,7 @@ fn luling_passage_damage_converged_at_default_step() {
         });
         let (dt, (refined, plain)) = solve(PassageOptions::default());
         assert_eq!(dt_fine, 0.25 / 32.0);
-        assert_eq!(dt, 0.25 / 4.0, "4 steps per period of the 3.79 Hz mode");
+        assert_eq!(dt, 0.25 / 3.0, "3 steps per period of the 3.79 Hz mode");
         let mut plain_worst = 0.0_f64;
         for (k, ((a, p), r)) in refined.iter().zip(&plain).zip(&reference).enumerate() {
             assert!(*r > 0.0);
@@ -130,11 +130,11 @@ fn luling_passage_damage_converged_at_default_step() {
                 100.0 * rel,
                 100.0 * (p / r - 1.0)
             );
-            assert!(rel.abs() < 1.5e-3, "storm {s}, sum {k}: {a} vs {r}");
+            assert!(rel.abs() < 3e-3, "storm {s}, sum {k}: {a} vs {r}");
             plain_worst = plain_worst.max((p / r - 1.0).abs());
         }
         assert!(
-            plain_worst > 5e-3,
+            plain_worst > 1e-2,
             "without refinement the step errs: {plain_worst}"
         );
         checked += 1;

@@ -50,7 +50,14 @@
 //! H ∝ U^p with p from −½ (antisymmetric modes at low n/U) through ½ (full coherence) to
 //! 11/6 (inertial range, S ∝ U^{11/3} after spatial averaging, S_X ∝ U·(n/U)^{−8/3}); q =
 //! [`NORMALISATION_EXPONENT`] centres that range, which is what makes few nodes enough.
-//! [`SpeedInterpolation::Lagrange`] (default): the Lagrange polynomial in ln U through the
+//! [`SpeedModel::PassageNodes`] (default): the nodes are placed per passage, the fewest
+//! Chebyshev nodes in ln U over the passage's own [U_lo, U_hi] whose a-priori Lagrange
+//! remainder bound meets a tolerance ([`passage_node_count`]; 1e-3 in H by default, so 2–3
+//! syntheses for the common distant storms whose 8 hours span a speed ratio below 1.5,
+//! against 4 on the fixed grid); the factor at each node comes from the reduced-frequency
+//! table (test `passage_nodes_interpolation_error_bound`: S̃_X within 0.3 % of the target from
+//! a constant speed to the full factor 10). On the fixed grid of
+//! [`SpeedModel::Evolutionary`], [`SpeedInterpolation::Lagrange`]: the Lagrange polynomial in ln U through the
 //! nodes bracketing the passage's speed range (at least [`LAGRANGE_MIN_NODES`]). Measured
 //! (test `lagrange_interpolation_error_bound`, 12 modes, 5–50 m/s, 1 mHz–1.9 Hz): with the
 //! default r = 1.5 (≤ 8 syntheses over the full factor 10) the realised S̃_X is within 0.5 % of
@@ -123,8 +130,45 @@ pub enum SpeedModel {
         node_ratio: f64,
         lowest_node_mps: f64,
     },
+    /// S(n, t) = S(n; Ū(t)) through speed nodes placed per passage (the default of
+    /// [`ForcingSettings::new`]): Lagrange in ln U through the fewest Chebyshev nodes over the
+    /// passage's own [U_lo, U_hi] whose a-priori bound ([`passage_node_count`]) on the relative
+    /// interpolation error of the factor is within `tolerance`, U_lo ≥ `lowest_node_mps`.
+    PassageNodes {
+        tolerance: f64,
+        lowest_node_mps: f64,
+    },
     /// a(t) X_ref(t), a = Ū(t)/U_ref, X_ref stationary at `reference_mps`.
     UniformlyModulated { reference_mps: f64 },
+}
+
+/// Default `tolerance` of [`SpeedModel::PassageNodes`]: 0.1 % in H (0.2 % in S), below the
+/// 0.2 % floor of the factor tables themselves (module doc).
+pub const DEFAULT_PASSAGE_NODE_TOLERANCE: f64 = 1e-3;
+
+/// The number of Chebyshev nodes in y = ln U that [`SpeedModel::PassageNodes`] uses over a
+/// span L = ln(U_hi/U_lo): the smallest K ≤ [`LAGRANGE_MAX_NODES`] with
+///
+/// ```text
+/// 2 (L/4)^K / K! · a^K e^{aL} ≤ tolerance,   a = 7/6
+/// ```
+///
+/// the Lagrange remainder |g^{(K)}| max|ω_K| / K! with the Chebyshev node polynomial's
+/// max|ω_K| = 2 (L/4)^K (Rivlin 1990, "Chebyshev polynomials", §1.2) and g = U^{−q}H, whose
+/// log-slope p − q is at most a = 7/6 in magnitude (module doc), so |g^{(K)}| ≤ a^K e^{aL} g
+/// over the span. At the default 1e-3: 1 node for a constant speed, 2 up to U_hi/U_lo = 1.107,
+/// 3 up to 1.52, 4 up to 2.41, 5 up to 4.0, 6 up to 7.2, 7 over the full factor 10.
+pub fn passage_node_count(span_ln: f64, tolerance: f64) -> usize {
+    let a = 7.0 / 6.0;
+    let growth = (a * span_ln).exp();
+    let mut term = 2.0 * growth; // K = 0: 2 (L/4)^0 / 0! a^0 e^{aL}
+    for k in 1..=LAGRANGE_MAX_NODES {
+        term *= span_ln / 4.0 * a / k as f64;
+        if term <= tolerance {
+            return k;
+        }
+    }
+    LAGRANGE_MAX_NODES
 }
 
 /// Grid and model of a [`HurricaneForcing`].
@@ -140,16 +184,16 @@ pub struct ForcingSettings {
 }
 
 impl ForcingSettings {
-    /// Defaults on `grid`: Lagrange interpolation over speed nodes in ratio 1.5 down to 2 m/s,
-    /// the synthesiser's 40 nodes per decade (fields/csd.rs), 80 per decade in n/U.
+    /// Defaults on `grid`: speed nodes placed per passage ([`SpeedModel::PassageNodes`],
+    /// tolerance [`DEFAULT_PASSAGE_NODE_TOLERANCE`], down to 2 m/s), the synthesiser's 40
+    /// nodes per decade (fields/csd.rs), 80 per decade in n/U.
     pub fn new(grid: SynthesisGrid) -> Self {
         Self {
             grid,
             nodes_per_decade: crate::fields::csd::DEFAULT_NODES_PER_DECADE,
             table_nodes_per_decade: DEFAULT_TABLE_NODES_PER_DECADE,
-            speed: SpeedModel::Evolutionary {
-                interpolation: SpeedInterpolation::Lagrange,
-                node_ratio: DEFAULT_NODE_RATIO,
+            speed: SpeedModel::PassageNodes {
+                tolerance: DEFAULT_PASSAGE_NODE_TOLERANCE,
                 lowest_node_mps: 2.0,
             },
         }
@@ -475,10 +519,12 @@ pub struct HurricaneForcing {
     model: ModalBuffeting,
     synth: Synthesizer,
     speed: SpeedModel,
-    /// Speed nodes (m/s), ascending, their logarithms and their factor tables.
+    /// Fixed speed nodes (m/s), ascending, and their factor tables (empty
+    /// with [`SpeedModel::PassageNodes`], whose nodes are placed per passage).
     nodes_mps: Vec<f64>,
-    ln_nodes: Vec<f64>,
     factors: Vec<SpectralFactor>,
+    /// The reduced-frequency table the factors at any speed in [lowest node, u_max] come from.
+    table: ReducedTable,
     u_max_mps: f64,
 }
 
@@ -492,17 +538,22 @@ pub struct ForcingWorkspace {
     ln_u: Vec<f64>,
     pow_q: Vec<f64>,
     below: Vec<f64>,
-    /// Node indices used by the current passage.
+    /// The current passage's nodes: indices into the fixed nodes (none with
+    /// [`SpeedModel::PassageNodes`]), speeds, their logarithms and (passage nodes) factors.
     active: Vec<usize>,
+    speeds: Vec<f64>,
+    ln_speeds: Vec<f64>,
+    factors: Vec<SpectralFactor>,
 }
 
-/// The speed nodes one passage uses and where the basis starts.
-#[derive(Debug, Clone, PartialEq)]
+/// The speed nodes one passage uses, where the basis starts, and the nodes' factor tables.
+#[derive(Debug, Clone)]
 pub struct NodeSelection {
-    /// Indices into [`HurricaneForcing::speed_nodes_mps`], ascending.
-    pub nodes: Vec<usize>,
+    /// The node speeds U_κ (m/s), ascending.
+    pub speeds_mps: Vec<f64>,
     /// U_lo (m/s): below it the factor is that of U_lo scaled by U/U_lo.
     pub lowest_mps: f64,
+    factors: Vec<SpectralFactor>,
 }
 
 impl HurricaneForcing {
@@ -567,6 +618,29 @@ impl HurricaneForcing {
                 v.reverse();
                 v
             }
+            SpeedModel::PassageNodes {
+                tolerance,
+                lowest_node_mps,
+            } => {
+                if !(tolerance.is_finite() && (1e-6..=0.1).contains(&tolerance)) {
+                    return Err(invalid(
+                        "passage speed-node tolerance",
+                        tolerance,
+                        "within [1e-6, 0.1]",
+                    ));
+                }
+                if !(lowest_node_mps.is_finite()
+                    && lowest_node_mps > 0.0
+                    && lowest_node_mps <= u_max_mps)
+                {
+                    return Err(invalid(
+                        "lowest speed node (m/s)",
+                        lowest_node_mps,
+                        "a finite speed in (0, u_max]",
+                    ));
+                }
+                Vec::new()
+            }
             SpeedModel::UniformlyModulated { reference_mps } => {
                 if !(reference_mps.is_finite() && reference_mps > 0.0) {
                     return Err(invalid(
@@ -581,7 +655,12 @@ impl HurricaneForcing {
         let synth = Synthesizer::new(settings.grid, model.modes, settings.nodes_per_decade)?;
         let f = synth.nodes_hz();
         let (f_lo, f_hi) = (f[0], f[f.len() - 1]);
-        let (u_lo, u_hi) = (nodes_mps[0], nodes_mps[nodes_mps.len() - 1]);
+        let (u_lo, u_hi) = match settings.speed {
+            SpeedModel::PassageNodes {
+                lowest_node_mps, ..
+            } => (lowest_node_mps, u_max_mps),
+            _ => (nodes_mps[0], nodes_mps[nodes_mps.len() - 1]),
+        };
         let table = ReducedTable::build(
             &model,
             f_lo / u_hi,
@@ -601,9 +680,9 @@ impl HurricaneForcing {
             model,
             synth,
             speed: settings.speed,
-            ln_nodes: nodes_mps.iter().map(|u| u.ln()).collect(),
             nodes_mps,
             factors,
+            table,
             u_max_mps,
         })
     }
@@ -625,7 +704,7 @@ impl HurricaneForcing {
         self.speed
     }
 
-    /// The speed nodes U_κ (m/s), ascending.
+    /// The fixed speed nodes U_κ (m/s), ascending (none with [`SpeedModel::PassageNodes`]).
     pub fn speed_nodes_mps(&self) -> &[f64] {
         &self.nodes_mps
     }
@@ -643,36 +722,74 @@ impl HurricaneForcing {
             ln_u: vec![0.0; steps],
             pow_q: vec![0.0; steps],
             below: vec![0.0; steps],
-            active: Vec::with_capacity(self.nodes_mps.len()),
+            active: Vec::with_capacity(LAGRANGE_MAX_NODES.max(self.nodes_mps.len())),
+            speeds: Vec::with_capacity(LAGRANGE_MAX_NODES.max(self.nodes_mps.len())),
+            ln_speeds: Vec::with_capacity(LAGRANGE_MAX_NODES.max(self.nodes_mps.len())),
+            factors: Vec::new(),
         }
     }
 
-    /// The speed nodes a passage whose mean speed spans [min, max] uses.
-    pub fn select_nodes(&self, min_speed_mps: f64, max_speed_mps: f64) -> NodeSelection {
-        let mut nodes = Vec::new();
-        let lowest = self.select_into(min_speed_mps, max_speed_mps, &mut nodes);
-        NodeSelection {
-            nodes,
+    /// The speed nodes a passage whose mean speed spans [min, max] uses, with their factors.
+    pub fn select_nodes(
+        &self,
+        min_speed_mps: f64,
+        max_speed_mps: f64,
+    ) -> Result<NodeSelection, DynamicsError> {
+        let (mut active, mut speeds) = (Vec::new(), Vec::new());
+        let lowest = self.select_into(min_speed_mps, max_speed_mps, &mut active, &mut speeds);
+        let mut factors = Vec::new();
+        self.node_factors(&active, &speeds, &mut factors)?;
+        Ok(NodeSelection {
+            speeds_mps: speeds,
             lowest_mps: lowest,
-        }
+            factors,
+        })
     }
 
-    /// Fill `nodes` (indices, ascending) and return U_lo.
-    fn select_into(&self, min_u: f64, max_u: f64, nodes: &mut Vec<usize>) -> f64 {
-        nodes.clear();
-        let u = &self.nodes_mps;
-        let count = u.len();
-        let interpolation = match self.speed {
-            SpeedModel::UniformlyModulated { .. } => {
-                nodes.push(0);
+    /// Fill `speeds` (ascending) and, for fixed nodes, their indices `active`; return U_lo.
+    fn select_into(
+        &self,
+        min_u: f64,
+        max_u: f64,
+        active: &mut Vec<usize>,
+        speeds: &mut Vec<f64>,
+    ) -> f64 {
+        active.clear();
+        speeds.clear();
+        let max_u = max_u.max(0.0);
+        let (interpolation, floor_mps) = match self.speed {
+            SpeedModel::UniformlyModulated { reference_mps } => {
+                active.push(0);
+                speeds.push(reference_mps);
                 return 0.0;
             }
-            SpeedModel::Evolutionary { interpolation, .. } => interpolation,
+            SpeedModel::PassageNodes {
+                tolerance,
+                lowest_node_mps,
+            } => {
+                let lo = min_u
+                    .max(FLOOR_FRACTION * max_u)
+                    .max(lowest_node_mps)
+                    .min(self.u_max_mps);
+                let hi = max_u.max(lo).min(self.u_max_mps);
+                let (y_lo, y_hi) = (lo.ln(), hi.ln());
+                let count = passage_node_count(y_hi - y_lo, tolerance);
+                // Chebyshev nodes of the first kind on [y_lo, y_hi], ascending.
+                let (mid, half) = (0.5 * (y_lo + y_hi), 0.5 * (y_hi - y_lo));
+                speeds.extend((0..count).map(|k| {
+                    let theta = std::f64::consts::PI * (2 * (count - 1 - k) + 1) as f64
+                        / (2 * count) as f64;
+                    (mid + half * theta.cos()).exp()
+                }));
+                return lo;
+            }
+            SpeedModel::Evolutionary { interpolation, .. } => (interpolation, self.nodes_mps[0]),
         };
-        let max_u = max_u.max(0.0);
+        let u = &self.nodes_mps;
+        let count = u.len();
         let lo = min_u
             .max(FLOOR_FRACTION * max_u)
-            .max(u[0])
+            .max(floor_mps)
             .min(u[count - 1]);
         let hi = max_u.max(lo).min(u[count - 1]);
         // Bracket [lo, hi]: the last node ≤ lo to the first node ≥ hi.
@@ -694,48 +811,81 @@ impl HurricaneForcing {
                 }
             }
         }
-        nodes.extend(a..=b);
+        active.extend(a..=b);
+        speeds.extend(active.iter().map(|&i| u[i]));
         lo
+    }
+
+    /// The factor tables of passage nodes at `speeds` into `factors` (buffers reused), from
+    /// the reduced-frequency table; nothing for fixed nodes (`active` indexes their tables).
+    fn node_factors(
+        &self,
+        active: &[usize],
+        speeds: &[f64],
+        factors: &mut Vec<SpectralFactor>,
+    ) -> Result<(), DynamicsError> {
+        if !matches!(self.speed, SpeedModel::PassageNodes { .. }) {
+            factors.clear();
+            factors.extend(active.iter().map(|&i| self.factors[i].clone()));
+            return Ok(());
+        }
+        for (slot, &speed_mps) in speeds.iter().enumerate() {
+            let csm = ScaledTable {
+                table: &self.table,
+                speed_mps,
+            };
+            match factors.get_mut(slot) {
+                Some(f) => self.synth.factor_into(&csm, f)?,
+                None => factors.push(self.synth.factor(&csm)?),
+            }
+        }
+        Ok(())
     }
 
     /// Weight of active node `slot` at speed U (module doc), for a selection and its U_lo.
     pub fn node_weight(&self, selection: &NodeSelection, slot: usize, speed_mps: f64) -> f64 {
-        let idx = &selection.nodes;
         match self.speed {
             SpeedModel::UniformlyModulated { reference_mps } => speed_mps / reference_mps,
-            SpeedModel::Evolutionary { interpolation, .. } => {
+            SpeedModel::Evolutionary { .. } | SpeedModel::PassageNodes { .. } => {
                 let lo = selection.lowest_mps;
                 let (u, scale) = if speed_mps >= lo {
                     (speed_mps, 1.0)
                 } else {
                     (lo, speed_mps / lo)
                 };
-                let y = u.ln();
-                let uk = self.nodes_mps[idx[slot]];
-                let basis = self.basis(interpolation, idx, slot, y);
+                let ys: Vec<f64> = selection.speeds_mps.iter().map(|v| v.ln()).collect();
+                let uk = selection.speeds_mps[slot];
+                let basis = Self::basis(self.interpolation(), &ys, slot, u.ln());
                 scale * (u / uk).powf(NORMALISATION_EXPONENT) * basis
             }
         }
     }
 
-    /// N_κ(y), y = ln U, of active node `slot`.
+    /// How the factor follows U between the nodes (passage nodes: Lagrange).
+    fn interpolation(&self) -> SpeedInterpolation {
+        match self.speed {
+            SpeedModel::Evolutionary { interpolation, .. } => interpolation,
+            _ => SpeedInterpolation::Lagrange,
+        }
+    }
+
+    /// N_κ(y), y = ln U, of node `slot` among the nodes at ln speeds `ys`.
     #[inline]
-    fn basis(&self, interpolation: SpeedInterpolation, idx: &[usize], slot: usize, y: f64) -> f64 {
-        let yk = self.ln_nodes[idx[slot]];
+    fn basis(interpolation: SpeedInterpolation, ys: &[f64], slot: usize, y: f64) -> f64 {
+        let yk = ys[slot];
         match interpolation {
             SpeedInterpolation::Lagrange => {
                 let mut v = 1.0;
-                for (l, &node) in idx.iter().enumerate() {
+                for (l, &yl) in ys.iter().enumerate() {
                     if l != slot {
-                        let yl = self.ln_nodes[node];
                         v *= (y - yl) / (yk - yl);
                     }
                 }
                 v
             }
             SpeedInterpolation::Linear => {
-                let left = (slot > 0).then(|| self.ln_nodes[idx[slot - 1]]);
-                let right = (slot + 1 < idx.len()).then(|| self.ln_nodes[idx[slot + 1]]);
+                let left = (slot > 0).then(|| ys[slot - 1]);
+                let right = (slot + 1 < ys.len()).then(|| ys[slot + 1]);
                 if y <= yk {
                     match left {
                         Some(l) if y > l => (y - l) / (yk - l),
@@ -765,19 +915,15 @@ impl HurricaneForcing {
         speed_mps: f64,
     ) -> f64 {
         let m = self.model.modes;
-        let weights: Vec<f64> = (0..selection.nodes.len())
+        let weights: Vec<f64> = (0..selection.speeds_mps.len())
             .map(|s| self.node_weight(selection, s, speed_mps))
             .collect();
         let h = |row: usize, col: usize| -> f64 {
             selection
-                .nodes
+                .factors
                 .iter()
                 .zip(&weights)
-                .map(|(&node, &w)| {
-                    w * self
-                        .synth
-                        .factor_at(&self.factors[node], row, col, frequency_hz)
-                })
+                .map(|(factor, &w)| w * self.synth.factor_at(factor, row, col, frequency_hz))
                 .sum()
         };
         (0..m).map(|c| h(j, c) * h(k, c)).sum()
@@ -835,87 +981,95 @@ impl HurricaneForcing {
         let (min, max) = mean_mps
             .iter()
             .fold((f64::INFINITY, 0.0_f64), |(a, b), &u| (a.min(u), b.max(u)));
-        let lowest = self.select_into(min, max, &mut ws.active);
-        ws.x.iter_mut().for_each(|v| *v = 0.0);
+        let lowest = self.select_into(min, max, &mut ws.active, &mut ws.speeds);
+        ws.ln_speeds.clear();
+        ws.ln_speeds.extend(ws.speeds.iter().map(|u| u.ln()));
+        let passage_nodes = matches!(self.speed, SpeedModel::PassageNodes { .. });
+        if passage_nodes {
+            self.node_factors(&ws.active, &ws.speeds, &mut ws.factors)?;
+        }
         self.synth.draw_phases(rng, &mut ws.synth);
-        match self.speed {
-            SpeedModel::UniformlyModulated { reference_mps } => {
-                for (w, &u) in ws.weight.iter_mut().zip(mean_mps) {
-                    *w = u / reference_mps;
-                }
-                self.synth.accumulate(
-                    &self.factors[0],
-                    &mut ws.synth,
-                    Some(&ws.weight),
-                    &mut ws.x,
-                )?;
+        if let SpeedModel::UniformlyModulated { reference_mps } = self.speed {
+            for (w, &u) in ws.weight.iter_mut().zip(mean_mps) {
+                *w = u / reference_mps;
             }
-            SpeedModel::Evolutionary { interpolation, .. } => {
-                for (p, &u) in mean_mps.iter().enumerate() {
-                    let (v, s) = if u >= lowest {
-                        (u, 1.0)
-                    } else {
-                        (lowest, u / lowest)
-                    };
-                    let ln_v = v.ln();
-                    ws.ln_u[p] = ln_v;
-                    ws.pow_q[p] = (NORMALISATION_EXPONENT * ln_v).exp();
-                    ws.below[p] = s;
-                }
-                for slot in 0..ws.active.len() {
-                    let node = ws.active[slot];
-                    let c = self.nodes_mps[node].powf(-NORMALISATION_EXPONENT);
-                    let mut any = false;
-                    match interpolation {
-                        SpeedInterpolation::Lagrange => {
-                            // N_κ(y) = Π_{l≠κ} (y − y_l)/(y_κ − y_l): the denominators once.
-                            let yk = self.ln_nodes[node];
-                            let mut terms = [0.0; LAGRANGE_MAX_NODES];
-                            let mut t = 0;
-                            let mut scale = c;
-                            for &l in ws.active.iter().filter(|&&l| l != node) {
-                                let yl = self.ln_nodes[l];
-                                if t < LAGRANGE_MAX_NODES {
-                                    terms[t] = yl;
-                                    t += 1;
-                                }
-                                scale /= yk - yl;
-                            }
-                            let terms = &terms[..t];
-                            for p in 0..mean_mps.len() {
-                                let y = ws.ln_u[p];
-                                let mut b = scale * ws.below[p] * ws.pow_q[p];
-                                for &yl in terms {
-                                    b *= y - yl;
-                                }
-                                ws.weight[p] = b;
-                                any |= b != 0.0;
-                            }
-                        }
-                        SpeedInterpolation::Linear => {
-                            for p in 0..mean_mps.len() {
-                                let b = if ws.below[p] == 0.0 {
-                                    0.0
-                                } else {
-                                    self.basis(interpolation, &ws.active, slot, ws.ln_u[p])
-                                };
-                                let w = ws.below[p] * ws.pow_q[p] * c * b;
-                                ws.weight[p] = w;
-                                any |= w != 0.0;
-                            }
+            self.synth
+                .assign(&self.factors[0], &mut ws.synth, &ws.weight, &mut ws.x)?;
+            return Ok(());
+        }
+        let interpolation = self.interpolation();
+        for (p, &u) in mean_mps.iter().enumerate() {
+            let (v, s) = if u >= lowest {
+                (u, 1.0)
+            } else {
+                (lowest, u / lowest)
+            };
+            let ln_v = v.ln();
+            ws.ln_u[p] = ln_v;
+            ws.pow_q[p] = (NORMALISATION_EXPONENT * ln_v).exp();
+            ws.below[p] = s;
+        }
+        // The first node's term is assigned (no clearing pass over X), the others added.
+        let mut written = false;
+        for slot in 0..ws.speeds.len() {
+            let c = (-NORMALISATION_EXPONENT * ws.ln_speeds[slot]).exp();
+            let mut any = false;
+            match interpolation {
+                SpeedInterpolation::Lagrange => {
+                    // N_κ(y) = Π_{l≠κ} (y − y_l)/(y_κ − y_l): the denominators once.
+                    let yk = ws.ln_speeds[slot];
+                    let mut terms = [0.0; LAGRANGE_MAX_NODES];
+                    let mut t = 0;
+                    let mut scale = c;
+                    for (l, &yl) in ws.ln_speeds.iter().enumerate() {
+                        if l != slot && t < LAGRANGE_MAX_NODES {
+                            terms[t] = yl;
+                            t += 1;
+                            scale /= yk - yl;
                         }
                     }
-                    if any {
-                        let node = ws.active[slot];
-                        self.synth.accumulate(
-                            &self.factors[node],
-                            &mut ws.synth,
-                            Some(&ws.weight),
-                            &mut ws.x,
-                        )?;
+                    let terms = &terms[..t];
+                    for p in 0..mean_mps.len() {
+                        let y = ws.ln_u[p];
+                        let mut b = scale * ws.below[p] * ws.pow_q[p];
+                        for &yl in terms {
+                            b *= y - yl;
+                        }
+                        ws.weight[p] = b;
+                        any |= b != 0.0;
+                    }
+                }
+                SpeedInterpolation::Linear => {
+                    for p in 0..mean_mps.len() {
+                        let b = if ws.below[p] == 0.0 {
+                            0.0
+                        } else {
+                            Self::basis(interpolation, &ws.ln_speeds, slot, ws.ln_u[p])
+                        };
+                        let w = ws.below[p] * ws.pow_q[p] * c * b;
+                        ws.weight[p] = w;
+                        any |= w != 0.0;
                     }
                 }
             }
+            if any {
+                let factor = if passage_nodes {
+                    &ws.factors[slot]
+                } else {
+                    &self.factors[ws.active[slot]]
+                };
+                if written {
+                    self.synth
+                        .accumulate(factor, &mut ws.synth, Some(&ws.weight), &mut ws.x)?;
+                } else {
+                    self.synth
+                        .assign(factor, &mut ws.synth, &ws.weight, &mut ws.x)?;
+                    written = true;
+                }
+            }
+        }
+        if !written {
+            ws.x.iter_mut().for_each(|v| *v = 0.0);
         }
         Ok(())
     }

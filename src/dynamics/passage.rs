@@ -14,12 +14,15 @@
 //! μ² = k − c²/4 (cosh/sinh for μ² < 0; Cayley–Hamilton for 2×2 matrices). There is no period
 //! error, so the step only has to sample the stress peaks, and the rainflow counters of the
 //! sinks refine each sampled peak to the vertex of the parabola through it and its neighbours
-//! ([`crate::fatigue::rainflow::ResponseCounter`]): default 4 steps per period of the highest
-//! mode, [`PassageOptions`], where the measured rainflow damage is converged to 0.07 % on the
+//! ([`crate::fatigue::rainflow::ResponseCounter`]): default 3 steps per period of the highest
+//! mode, [`PassageOptions`], where the measured rainflow damage is converged to 0.2 % on the
 //! default study's bridge. The coefficients are recomputed
-//! when Ū has moved by `aero_refresh_rel` since the last evaluation; between refreshes the
-//! aeroelastic terms are those of the last Ū (an O(refresh_rel) relative error in the
-//! aerodynamic part of c and k).
+//! when Ū has left the band |Ū − U_ref| ≤ `aero_refresh_rel`·U_ref around the speed U_ref
+//! they were evaluated at; between refreshes the aeroelastic terms are those of U_ref (an
+//! O(refresh_rel) relative error in the aerodynamic part of c and k). The mean speed of a
+//! passage is known in advance, so each refresh evaluates them ahead of Ū in the direction it
+//! is moving (`look_ahead`): the same bound holds over about twice Ū's travel, which halves
+//! the refreshes of a storm's slow rise and fall.
 //!
 //! **Step on the forcing grid.** Unless `dt_s` is given, the step divides the forcing grid
 //! step: Δt = Δt_Q / n, n = ⌈Δt_Q / Δt_target⌉ with Δt_target = T_min / `steps_per_period`
@@ -60,11 +63,13 @@ use std::time::Instant;
 /// * The 8-hour Holland passage of issue #5 (40 modes 0.2–3 Hz, Ū 1.3–50.5 m/s): bench
 ///   `dynamics`, `hurricane_8h_modal/damage_convergence`.
 ///
-/// The default, 4 per period of the highest mode (also `min_steps_per_period`, the coarsest a
-/// given `dt_s` may be), is converged to 0.07 % with half the steps of 8 per period without
-/// the refinement, which erred by 0.28 % (test `passage_damage_converged_at_default_step`). The
-/// error is a small under-estimate; a detail dominated by the highest mode itself errs more
-/// (a sinusoid sampled 4 times per period has its vertex within 12 %, its sampled peak 29 %).
+/// The default, 3 per period of the highest mode (also `min_steps_per_period`, the coarsest a
+/// given `dt_s` may be), is converged to 0.2 % with 3/8 of the steps of 8 per period without
+/// the refinement, which erred by 0.28 % (tests `passage_damage_converged_at_default_step`,
+/// `luling_passage_damage_converged_at_default_step`). The error is a small under-estimate (a
+/// storm's share of a life's damage is a few per cent, so ~0.005 % of it); a detail dominated
+/// by the highest mode itself errs more (a sinusoid sampled 4 times per period has its vertex
+/// within 12 %, its sampled peak 29 %).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PassageOptions {
     pub dt_s: Option<f64>,
@@ -79,8 +84,8 @@ impl Default for PassageOptions {
     fn default() -> Self {
         Self {
             dt_s: None,
-            steps_per_period: 4.0,
-            min_steps_per_period: 4.0,
+            steps_per_period: 3.0,
+            min_steps_per_period: 3.0,
             aero_refresh_rel: 1e-3,
             static_start: true,
         }
@@ -266,6 +271,7 @@ pub fn solve_passage<S: StressSink>(
         steps,
         co,
         u_ref,
+        mean_max_mps: wind.mean_mps.iter().copied().fold(0.0, f64::max),
         q,
         v,
         p_prev,
@@ -328,6 +334,8 @@ struct LoopState<'a> {
     steps: u64,
     co: Coefficients,
     u_ref: f64,
+    /// The largest Ū of the modal wind (the cap of [`look_ahead`]).
+    mean_max_mps: f64,
     q: Vec<f64>,
     v: Vec<f64>,
     p_prev: Vec<f64>,
@@ -361,48 +369,39 @@ fn time_loop_avx<S: StressSink>(
 /// vector width).
 const LANES: usize = 8;
 
-/// σ_d = Σ_i S_di q_i for `G` details whose stress modes are the rows of `s` (G × m), each
-/// chunk of q read once for all G (allocation-free, no bounds checks in the chunk loop).
+/// σ = Σ_i s_i q_i in [`LANES`] partial sums (i mod 8) reduced in a fixed order, then the
+/// tail i ≥ 8⌊m/8⌋ (allocation-free; the chunks vectorise along i).
 #[inline(always)]
-fn stress_group<const G: usize>(s: &[f64], q: &[f64], out: &mut [f64]) {
-    let m = q.len();
-    let rows: [&[f64]; G] = std::array::from_fn(|g| &s[g * m..(g + 1) * m]);
-    let mut acc = [[0.0f64; LANES]; G];
-    let chunks = m / LANES;
-    for c in 0..chunks {
-        let qc: &[f64; LANES] = q[c * LANES..][..LANES].try_into().unwrap();
-        for g in 0..G {
-            let sc: &[f64; LANES] = rows[g][c * LANES..][..LANES].try_into().unwrap();
-            for l in 0..LANES {
-                acc[g][l] += sc[l] * qc[l];
-            }
+fn dot(s: &[f64], q: &[f64]) -> f64 {
+    let m = q.len().min(s.len());
+    let body = m / LANES * LANES;
+    let mut acc = [0.0f64; LANES];
+    for (sc, qc) in s[..body]
+        .chunks_exact(LANES)
+        .zip(q[..body].chunks_exact(LANES))
+    {
+        let (sc, qc): (&[f64; LANES], &[f64; LANES]) = (
+            sc.try_into().expect("chunks of LANES"),
+            qc.try_into().expect("chunks of LANES"),
+        );
+        for l in 0..LANES {
+            acc[l] += sc[l] * qc[l];
         }
     }
-    for g in 0..G {
-        let a = &acc[g];
-        let mut tail = 0.0;
-        for i in chunks * LANES..m {
-            tail += rows[g][i] * q[i];
-        }
-        out[g] = (((a[0] + a[4]) + (a[1] + a[5])) + ((a[2] + a[6]) + (a[3] + a[7]))) + tail;
+    let mut tail = 0.0;
+    for (si, qi) in s[body..m].iter().zip(&q[body..m]) {
+        tail += si * qi;
     }
+    (((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]))) + tail
 }
 
-/// Every detail's stress from the modal coordinates, four details per pass over q.
+/// Every detail's stress from the modal coordinates: detail d's stress modes are row d of
+/// `stress_modes` (details × m).
 #[inline(always)]
 fn stresses(stress_modes: &[f64], q: &[f64], out: &mut [f64]) {
-    let (m, nd) = (q.len(), out.len());
-    let mut d = 0;
-    while d + 4 <= nd {
-        stress_group::<4>(&stress_modes[d * m..(d + 4) * m], q, &mut out[d..d + 4]);
-        d += 4;
-    }
-    let s = &stress_modes[d * m..nd * m];
-    match nd - d {
-        1 => stress_group::<1>(s, q, &mut out[d..]),
-        2 => stress_group::<2>(s, q, &mut out[d..]),
-        3 => stress_group::<3>(s, q, &mut out[d..]),
-        _ => {}
+    let m = q.len();
+    for (d, o) in out.iter_mut().enumerate() {
+        *o = dot(&stress_modes[d * m..(d + 1) * m], q);
     }
 }
 
@@ -477,13 +476,32 @@ fn run_row_refreshing<S: StressSink>(
         }
         // Step k needs coefficients for its Ū: refresh, then take it.
         let (wind, frac) = (st.wind, fracs[k]);
-        let mean = wind.mean_mps[r] + frac * (wind.mean_mps[r + 1] - wind.mean_mps[r]);
+        let (a, b) = (wind.mean_mps[r], wind.mean_mps[r + 1]);
+        let mean = a + frac * (b - a);
         let t = st.t0_s + (step0 + k as u64 + 1) as f64 * st.dt;
         st.aero.check(t, mean)?;
-        st.co.refresh(st.deck, st.aero, mean, st.dt);
-        st.u_ref = mean;
+        let u_ref = look_ahead(mean, b - a, st.options.aero_refresh_rel, st.mean_max_mps);
+        st.co.refresh(st.deck, st.aero, u_ref, st.dt);
+        st.u_ref = u_ref;
         report.aero_refreshes += 1;
     }
+}
+
+/// The speed at which refreshed coefficients are evaluated when Ū = `mean` is moving with
+/// slope sign `trend` (module doc): ahead of Ū by δ = 0.9 rel Ū/(1 + rel), so that
+/// |Ū − U_ref| = δ < rel·U_ref either way (the step is inside the new band, which then covers
+/// about 1.9 rel Ū of Ū's travel instead of rel Ū), capped at the passage's largest Ū; Ū
+/// itself when it is not moving or `rel` is 0.
+fn look_ahead(mean: f64, trend: f64, rel: f64, cap: f64) -> f64 {
+    let delta = 0.9 * rel * mean.abs() / (1.0 + rel);
+    let ahead = if trend > 0.0 {
+        mean + delta
+    } else if trend < 0.0 {
+        mean - delta
+    } else {
+        mean
+    };
+    ahead.clamp(0.0, cap.max(mean))
 }
 
 /// Take the steps `step0 + 1 ..` at fractions `fracs` of forcing row `r` (Q between samples r
@@ -655,6 +673,7 @@ mod tests {
             steps: 2000,
             co,
             u_ref: 10.0,
+            mean_max_mps: 10.0,
             q: vec![0.0; 6],
             v: vec![0.0; 6],
             p_prev: vec![0.0; 6],

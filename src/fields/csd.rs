@@ -356,6 +356,21 @@ impl Synthesizer {
 
     /// Tabulate the factor of `csm` at the nodes (once per wind state).
     pub fn factor(&self, csm: &impl CrossSpectralMatrix) -> Result<SpectralFactor, FieldError> {
+        let mut out = SpectralFactor {
+            dim: self.dim,
+            h: Vec::new(),
+        };
+        self.factor_into(csm, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`Self::factor`] into `out`, reusing its buffer (allocation-free once it has held a
+    /// factor of this synthesiser).
+    pub fn factor_into(
+        &self,
+        csm: &impl CrossSpectralMatrix,
+        out: &mut SpectralFactor,
+    ) -> Result<(), FieldError> {
         let n = self.dim;
         if csm.dim() != n {
             return Err(FieldError::Count {
@@ -364,14 +379,16 @@ impl Synthesizer {
                 allowed: "must equal the synthesiser's dimension",
             });
         }
-        let mut h = vec![0.0; self.nodes_hz.len() * n * n];
-        let mut col_major = vec![0.0; n * n];
+        out.dim = n;
+        out.h.resize(self.nodes_hz.len() * n * n, 0.0);
         for (i, &f) in self.nodes_hz.iter().enumerate() {
-            csm.factor(f, &mut col_major)?;
+            // Column-major from `csm`, then transposed in place.
+            let node = &mut out.h[i * n * n..(i + 1) * n * n];
+            csm.factor(f, node)?;
             // The synthesis relies on H being lower triangular (zero above the diagonal).
             for m in 1..n {
                 for j in 0..m {
-                    let v = col_major[m * n + j];
+                    let v = node[m * n + j];
                     if v != 0.0 {
                         return Err(FieldError::OutOfRange {
                             name: "factor H above the diagonal",
@@ -383,14 +400,13 @@ impl Synthesizer {
             }
             // Store row-major (row j contiguous over m): a synthesis pass over all lines for
             // one pair of rows then reads two short rows per node instead of striding the table.
-            let node = &mut h[i * n * n..(i + 1) * n * n];
             for j in 0..n {
-                for m in 0..n {
-                    node[j * n + m] = col_major[m * n + j];
+                for m in j + 1..n {
+                    node.swap(j * n + m, m * n + j);
                 }
             }
         }
-        Ok(SpectralFactor { dim: n, h })
+        Ok(())
     }
 
     /// H_jm at line k (1-based) by linear interpolation in ln n between table nodes.
@@ -499,7 +515,19 @@ impl Synthesizer {
         self.emit(factor, ws, weight, out, false)
     }
 
-    /// `out = f` (overwrite, one pass over `out`) or `out += weight · f`: [`Self::emit_impl`]
+    /// `out[j·steps + p] = weight[p] · f_j(p Δt)` with the workspace's current phases: the first
+    /// term of a sum of [`Self::accumulate`] calls, without clearing `out` first.
+    pub fn assign(
+        &self,
+        factor: &SpectralFactor,
+        ws: &mut SynthesisWorkspace,
+        weight: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), FieldError> {
+        self.emit(factor, ws, Some(weight), out, true)
+    }
+
+    /// `out = f` or `out = weight · f` (overwrite, one pass over `out`) or `out += weight · f`: [`Self::emit_impl`]
     /// compiled for AVX2 where the CPU has it (every operation is element-wise, without FMA,
     /// so the result is bit-identical to the baseline build; the FFT picks its own kernels).
     fn emit(
@@ -562,24 +590,13 @@ impl Synthesizer {
             let out_a = &mut head[j * steps..];
             let (re_part, im_part) = (&ws.buf[..steps], second.is_some());
             match weight {
-                // Where a weight is zero (outside a speed node's hat) `out` keeps its value
-                // exactly; the select is branch-free, so the loop vectorises, and both
-                // components of the pair are added in one pass over the buffer.
-                Some(w) if im_part => {
-                    let out_b = &mut tail[..steps];
-                    for (((oa, ob), z), &wp) in out_a.iter_mut().zip(out_b).zip(re_part).zip(w) {
-                        let keep = wp == 0.0;
-                        let (a, b) = (*oa + wp * f64::from(z.re), *ob + wp * f64::from(z.im));
-                        *oa = if keep { *oa } else { a };
-                        *ob = if keep { *ob } else { b };
-                    }
+                // Both components of the pair are added in one pass over the buffer.
+                Some(w) if im_part && overwrite => {
+                    weighted_pair::<true>(out_a, &mut tail[..steps], re_part, w)
                 }
-                Some(w) => {
-                    for ((o, z), &wp) in out_a.iter_mut().zip(re_part).zip(w) {
-                        let a = *o + wp * f64::from(z.re);
-                        *o = if wp == 0.0 { *o } else { a };
-                    }
-                }
+                Some(w) if im_part => weighted_pair::<false>(out_a, &mut tail[..steps], re_part, w),
+                Some(w) if overwrite => weighted_one::<true>(out_a, re_part, w),
+                Some(w) => weighted_one::<false>(out_a, re_part, w),
                 None if overwrite => {
                     for (o, z) in out_a.iter_mut().zip(re_part) {
                         *o = f64::from(z.re);
@@ -704,6 +721,82 @@ impl Synthesizer {
         for _ in 0..self.dim.div_ceil(2) {
             self.fft.process_with_scratch(&mut ws.buf, &mut ws.scratch);
         }
+    }
+}
+
+/// Lanes of the weighted accumulation loops: fixed-size chunks that the compiler vectorises
+/// (the f32 → f64 conversion and the re/im de-interleave of the FFT buffer included).
+const ACC_LANES: usize = 8;
+
+/// `out_a[p] += w[p]·re z[p]`, `out_b[p] += w[p]·im z[p]` (`=` when `ASSIGN`) over fixed-size
+/// chunks, so the loop vectorises. A zero weight (outside a speed node's support) adds an exact
+/// zero (the FFT output is finite), so `out` keeps its value there.
+#[inline(always)]
+fn weighted_pair<const ASSIGN: bool>(
+    out_a: &mut [f64],
+    out_b: &mut [f64],
+    z: &[Complex32],
+    w: &[f64],
+) {
+    let n = out_a.len().min(out_b.len()).min(z.len()).min(w.len());
+    let body = n / ACC_LANES * ACC_LANES;
+    let step = |oa: &mut f64, ob: &mut f64, z: Complex32, wp: f64| {
+        let (a, b) = (wp * f64::from(z.re), wp * f64::from(z.im));
+        if ASSIGN {
+            (*oa, *ob) = (a, b);
+        } else {
+            *oa += a;
+            *ob += b;
+        }
+    };
+    for (((oa, ob), z), w) in out_a[..body]
+        .chunks_exact_mut(ACC_LANES)
+        .zip(out_b[..body].chunks_exact_mut(ACC_LANES))
+        .zip(z[..body].chunks_exact(ACC_LANES))
+        .zip(w[..body].chunks_exact(ACC_LANES))
+    {
+        // Local copies: no aliasing for the optimiser to doubt, so the chunk vectorises.
+        let (mut a, mut b) = ([0.0; ACC_LANES], [0.0; ACC_LANES]);
+        a.copy_from_slice(oa);
+        b.copy_from_slice(ob);
+        for l in 0..ACC_LANES {
+            step(&mut a[l], &mut b[l], z[l], w[l]);
+        }
+        oa.copy_from_slice(&a);
+        ob.copy_from_slice(&b);
+    }
+    for p in body..n {
+        step(&mut out_a[p], &mut out_b[p], z[p], w[p]);
+    }
+}
+
+/// `out[p] += w[p]·re z[p]` (as [`weighted_pair`], one component).
+#[inline(always)]
+fn weighted_one<const ASSIGN: bool>(out: &mut [f64], z: &[Complex32], w: &[f64]) {
+    let n = out.len().min(z.len()).min(w.len());
+    let body = n / ACC_LANES * ACC_LANES;
+    let step = |o: &mut f64, z: Complex32, wp: f64| {
+        let a = wp * f64::from(z.re);
+        if ASSIGN {
+            *o = a;
+        } else {
+            *o += a;
+        }
+    };
+    for ((o, z), w) in out[..body]
+        .chunks_exact_mut(ACC_LANES)
+        .zip(z[..body].chunks_exact(ACC_LANES))
+        .zip(w[..body].chunks_exact(ACC_LANES))
+    {
+        let mut a = [0.0; ACC_LANES];
+        a.copy_from_slice(o);
+        for l in 0..ACC_LANES {
+            step(&mut a[l], z[l], w[l]);
+        }
+        o.copy_from_slice(&a);
+    }
+    for p in body..n {
+        step(&mut out[p], z[p], w[p]);
     }
 }
 

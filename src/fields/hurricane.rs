@@ -22,6 +22,14 @@
 //! * Component normal to the bridge axis (azimuth A): Ū |sin(θ − A)|, θ the direction the
 //!   wind blows **from** (meteorological, degrees clockwise from north).
 //!
+//! * Sampling: the wind vector (v_x, v_y) is evaluated every [`FIELD_STEP_S`] (or every
+//!   sample, if the passage step is coarser) and interpolated between by the four-point
+//!   Lagrange cubic through the nodes either side; the speed, direction and normal component
+//!   follow from the interpolated vector at every sample. The field changes on the time scale
+//!   r/V_t (≳ 10³ s), so the O(h⁴) error of the cubic is ~1e-9 of the speed; at the kinks of
+//!   Phadke's piecewise-linear inflow angle (r = R_max, 1.2 R_max) it is O(h) in the angle
+//!   over one interval (test `passage_interpolation_matches_direct_field`).
+//!
 //! The Saffir–Simpson category of a storm refers to its peak 1-min 10 m wind, which (with the
 //! Phadke asymmetry) is V_sym,max + ½V_t; [`PassageModel::storm_for_peak`] inverts that.
 
@@ -141,6 +149,20 @@ pub struct Storm {
     pub heading_deg: f64,
     /// Closest approach d (m), > 0 with the site on the right of the track.
     pub closest_approach_m: f64,
+}
+
+/// The Holland field is evaluated on a clock of this step (or every sample, if the passage
+/// step is coarser) and interpolated in between (module doc).
+pub const FIELD_STEP_S: f64 = 4.0;
+
+/// The per-storm constants of the wind at the site: ĥ and n̂ (east, north), f, the sense of
+/// rotation, and the last inflow angle (degrees) with its cosine and sine.
+struct Track {
+    heading: (f64, f64),
+    normal: (f64, f64),
+    coriolis: f64,
+    sign: f64,
+    inflow: (f64, f64, f64),
 }
 
 /// Site and conversions: everything but the storm.
@@ -305,9 +327,25 @@ impl PassageModel {
 
     /// Surface (10 m, 1-min) wind vector (east, north) in m/s at the site at time `t_s`.
     pub fn surface_wind(&self, storm: &Storm, t_s: f64) -> (f64, f64) {
-        let h = storm.heading_deg.to_radians();
-        let (hx, hy) = (h.sin(), h.cos());
-        let (nx, ny) = (h.cos(), -h.sin());
+        self.wind_on_track(storm, &mut self.track(storm), t_s)
+    }
+
+    /// The constants of one storm's track (module doc's geometry).
+    fn track(&self, storm: &Storm) -> Track {
+        let (sin_h, cos_h) = storm.heading_deg.to_radians().sin_cos();
+        Track {
+            heading: (sin_h, cos_h),
+            normal: (cos_h, -sin_h),
+            coriolis: coriolis(self.latitude_deg),
+            sign: if self.latitude_deg >= 0.0 { 1.0 } else { -1.0 },
+            inflow: (f64::NAN, 1.0, 0.0),
+        }
+    }
+
+    /// [`Self::surface_wind`] with the track's constants computed once (and the inflow angle's
+    /// cosine and sine reused while the angle is unchanged, as beyond 1.2 R_max).
+    fn wind_on_track(&self, storm: &Storm, track: &mut Track, t_s: f64) -> (f64, f64) {
+        let ((hx, hy), (nx, ny)) = (track.heading, track.normal);
         let vt = storm.translation_speed_mps;
         // Site relative to the centre: s = −c(t) = d n̂ − V_t t ĥ.
         let sx = storm.closest_approach_m * nx - vt * t_s * hx;
@@ -316,25 +354,25 @@ impl PassageModel {
         if r < 1.0 {
             return (0.0, 0.0);
         }
-        let f = coriolis(self.latitude_deg);
         let vg = holland_gradient_wind(
             r,
             storm.rmax_m,
             storm.holland_b,
             storm.pressure_deficit_pa,
             self.air_density,
-            f,
+            track.coriolis,
         );
         let vs = self.surface_ratio * vg;
         let (rx, ry) = (sx / r, sy / r);
         // Cyclonic tangential direction: ẑ × r̂ (counter-clockwise) in the north.
-        let sign = if self.latitude_deg >= 0.0 { 1.0 } else { -1.0 };
-        let (tx, ty) = (-ry * sign, rx * sign);
-        let alpha = self.inflow.angle_deg(r, storm.rmax_m).to_radians();
-        let (ex, ey) = (
-            alpha.cos() * tx - alpha.sin() * rx,
-            alpha.cos() * ty - alpha.sin() * ry,
-        );
+        let (tx, ty) = (-ry * track.sign, rx * track.sign);
+        let alpha_deg = self.inflow.angle_deg(r, storm.rmax_m);
+        if alpha_deg != track.inflow.0 {
+            let (sin, cos) = alpha_deg.to_radians().sin_cos();
+            track.inflow = (alpha_deg, cos, sin);
+        }
+        let (_, cos_a, sin_a) = track.inflow;
+        let (ex, ey) = (cos_a * tx - sin_a * rx, cos_a * ty - sin_a * ry);
         let a = self.asymmetry.fraction(r, storm.rmax_m) * vt;
         (vs * ex + a * hx, vs * ey + a * hy)
     }
@@ -368,9 +406,38 @@ impl PassageModel {
             direction_deg: Vec::with_capacity(steps),
             normal_speed_mps: Vec::with_capacity(steps),
         };
+        let mut track = self.track(storm);
+        let (sin_axis, cos_axis) = self.bridge_axis_deg.to_radians().sin_cos();
+        // The field at the coarse nodes c = −1 ..= ⌊(steps − 1)/stride⌋ + 2 (index c + 1), and
+        // the four-point Lagrange weights of each offset between them (module doc).
+        let stride = ((FIELD_STEP_S / dt_s * (1.0 + 1e-12)).floor() as usize).max(1);
+        let coarse_dt = stride as f64 * dt_s;
+        let nodes: Vec<(f64, f64)> = (0..(steps - 1) / stride + 4)
+            .map(|c| self.wind_on_track(storm, &mut track, start_s + (c as f64 - 1.0) * coarse_dt))
+            .collect();
+        let weights: Vec<[f64; 4]> = (0..stride)
+            .map(|o| {
+                let x = o as f64 / stride as f64;
+                [
+                    -x * (x - 1.0) * (x - 2.0) / 6.0,
+                    (x + 1.0) * (x - 1.0) * (x - 2.0) / 2.0,
+                    -(x + 1.0) * x * (x - 2.0) / 2.0,
+                    (x + 1.0) * x * (x - 1.0) / 6.0,
+                ]
+            })
+            .collect();
         for p in 0..steps {
-            let t = start_s + p as f64 * dt_s;
-            let (vx, vy) = self.surface_wind(storm, t);
+            let (c, o) = (p / stride, p % stride);
+            let (vx, vy) = if o == 0 {
+                nodes[c + 1]
+            } else {
+                let w = &weights[o];
+                let n = &nodes[c..c + 4];
+                (
+                    w[0] * n[0].0 + w[1] * n[1].0 + w[2] * n[2].0 + w[3] * n[3].0,
+                    w[0] * n[0].1 + w[1] * n[1].1 + w[2] * n[2].1 + w[3] * n[3].1,
+                )
+            };
             let v10 = (vx * vx + vy * vy).sqrt();
             // Blowing toward (vx, vy) means coming from the opposite azimuth.
             let from = (f64::atan2(-vx, -vy).to_degrees() + 360.0) % 360.0;
@@ -378,8 +445,9 @@ impl PassageModel {
             out.speed_10m_1min_mps.push(v10);
             out.mean_speed_mps.push(u);
             out.direction_deg.push(from);
+            // Ū |sin(θ − A)| with sin θ = −v_x/v, cos θ = −v_y/v: Ū |v_y sin A − v_x cos A|/v.
             out.normal_speed_mps
-                .push(u * (from - self.bridge_axis_deg).to_radians().sin().abs());
+                .push(deck * (vy * sin_axis - vx * cos_axis).abs());
         }
         Ok(out)
     }
@@ -466,6 +534,40 @@ mod tests {
         let dp2 = pressure_deficit_for_peak(55.0, rmax, b, rho, f);
         let v2 = holland_gradient_wind(rmax, rmax, b, dp2, rho, f);
         assert!((v2 - 55.0).abs() < 1e-9, "{v2}");
+    }
+
+    /// Reference: the field evaluated directly at every sample ([`PassageModel::surface_wind`]).
+    /// The passage interpolates it from a 4 s clock (module doc); at 0.25 s, for storms whose
+    /// track passes inside R_max and across the kinks of Phadke's inflow angle (closest approach
+    /// 0.3, 1.1 and 2 R_max), the speed agrees to 1e-5 of the peak and the direction to 0.01°
+    /// wherever the wind exceeds 1 m/s (measured worst 3.0e-6 and 2.6e-3°, at d = 0.3 R_max,
+    /// where the direction turns fastest; a 0.01° error moves the normal component by 2e-4).
+    #[test]
+    fn passage_interpolation_matches_direct_field() {
+        let m = model(Asymmetry::Phadke2003, Inflow::Phadke2003);
+        for d in [0.3, 1.1, 2.0] {
+            let storm = Storm {
+                closest_approach_m: d * storm().rmax_m,
+                ..storm()
+            };
+            let dt = 0.25;
+            let p = m.passage(&storm, 8.0 * 3600.0, dt).unwrap();
+            let peak = p.speed_10m_1min_mps.iter().copied().fold(0.0, f64::max);
+            let (mut speed, mut angle) = (0.0_f64, 0.0_f64);
+            for k in 0..p.len() {
+                let (vx, vy) = m.surface_wind(&storm, p.time_s(k));
+                let v = (vx * vx + vy * vy).sqrt();
+                speed = speed.max((p.speed_10m_1min_mps[k] - v).abs() / peak);
+                if v > 1.0 {
+                    let from = (f64::atan2(-vx, -vy).to_degrees() + 360.0) % 360.0;
+                    let diff = (p.direction_deg[k] - from + 540.0) % 360.0 - 180.0;
+                    angle = angle.max(diff.abs());
+                }
+            }
+            eprintln!("d = {d} R_max: speed {speed:.2e} of the peak, direction {angle:.2e}°");
+            assert!(speed < 1e-5, "d = {d}: {speed}");
+            assert!(angle < 1e-2, "d = {d}: {angle}");
+        }
     }
 
     /// Reference: geometry. For a symmetric vortex (no translation term) the site's distance

@@ -22,8 +22,10 @@ use std::path::{Path, PathBuf};
 
 /// Bumped whenever the samples' meaning or format changes, and whenever the simulation that
 /// produces them does within one crate version (2: rainflow of the response with refined
-/// peaks, `ResponseCounter`, and the wind synthesis' single-precision FFT).
-const FORMAT: u32 = 2;
+/// peaks, `ResponseCounter`, and the wind synthesis' single-precision FFT; 3: the passage
+/// solver's 3 steps per period and look-ahead aeroelastic refresh, the detail stresses summed
+/// per detail).
+const FORMAT: u32 = 3;
 
 /// The study sections the samples depend on (module doc).
 const SECTIONS: [&str; 7] = [
