@@ -74,7 +74,7 @@
 //! Units: SI; Q in N/√kg (mass-normalised modes, the right-hand side of q̈ + … = Q); X in
 //! m³/(s·√kg); all PSDs one-sided per Hz.
 
-use super::passage::PassageOptions;
+use super::passage::{FORCE_BLOCK_ROWS, ForceSource, PassageOptions, solve_from};
 use super::sink::StressSink;
 use super::wind::{DeckAero, ModalWind};
 use super::{DynamicsError, SolveReport, invalid, validate_deck};
@@ -1174,8 +1174,9 @@ pub struct ModalPassage<'a> {
     pub options: PassageOptions,
 }
 
-/// Caller-owned buffers of [`solve_modal_passage`]: the synthesis scratch and the modal wind
-/// of the current passage (reused from passage to passage).
+/// Caller-owned buffers of [`solve_modal_passage`]: the synthesis scratch (with the passage's
+/// fluctuation X) and the grid and Ū_n of the current passage (`wind`, whose `force` stays
+/// empty: the solver forms the forces from X block by block), reused from passage to passage.
 pub struct PassageWorkspace {
     pub forcing: ForcingWorkspace,
     pub wind: ModalWind,
@@ -1192,7 +1193,7 @@ impl HurricaneForcing {
                 dt_s: self.synth.grid().dt_s,
                 modes: self.model.modes,
                 mean_mps: Vec::with_capacity(steps),
-                force: Vec::with_capacity(steps * self.model.modes),
+                force: Vec::new(),
             },
         }
     }
@@ -1227,14 +1228,31 @@ pub fn solve_modal_passage<S: StressSink>(
             ),
         ));
     }
-    setup
-        .forcing
-        .sample_into(passage, rng, &mut ws.forcing, &mut ws.wind)?;
+    let forcing = setup.forcing;
+    forcing.check_passage(passage)?;
+    forcing.synthesise_x(&passage.mean_speed_mps, rng, &mut ws.forcing)?;
+    // The grid and Ū_n; the forces are formed from X block by block in the time loop (the
+    // same values as `sample_into`'s, without the time-major copy).
+    let wind = &mut ws.wind;
+    wind.t0_s = passage.start_s;
+    wind.dt_s = passage.dt_s;
+    wind.modes = model.modes;
+    wind.mean_mps.clear();
+    wind.mean_mps.extend_from_slice(&passage.normal_speed_mps);
+    wind.force.clear();
+    let source = ForceSource::Fluctuation {
+        x: &ws.forcing.x,
+        static_m: &model.static_m,
+        half_rho: 0.5 * model.rho_kg_m3,
+        block: vec![0.0; FORCE_BLOCK_ROWS * model.modes],
+        first: usize::MAX,
+    };
     let duration_s = passage.dt_s * (passage.len() - 1) as f64;
-    super::solve_passage(
+    solve_from(
         setup.deck,
         setup.aero,
         &ws.wind,
+        source,
         passage.start_s,
         duration_s,
         setup.options,

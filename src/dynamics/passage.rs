@@ -207,9 +207,84 @@ pub fn solve_passage<S: StressSink>(
     options: PassageOptions,
     sink: &mut S,
 ) -> Result<SolveReport, DynamicsError> {
+    wind.validate(deck)?;
+    let source = ForceSource::TimeMajor(&wind.force);
+    solve_from(deck, aero, wind, source, t0_s, duration_s, options, sink)
+}
+
+/// Rows of forcing samples kept at a time by [`ForceSource::Fluctuation`].
+pub(crate) const FORCE_BLOCK_ROWS: usize = 64;
+
+/// Where the time loop reads the generalised forces Q at the forcing samples.
+pub(crate) enum ForceSource<'a> {
+    /// [`ModalWind::force`], time-major `[p · modes + i]`.
+    TimeMajor(&'a [f64]),
+    /// Q_i(t_p) = ½ρ Ū_n(t_p)[Ū_n(t_p) s_i + X_i(t_p)] (modal_wind.rs) from the fluctuation
+    /// X stored component-major (`x[i · steps + p]`, as synthesised) with Ū_n = the modal
+    /// wind's mean: transposed [`FORCE_BLOCK_ROWS`] rows at a time into `block` (rows `first`
+    /// ..), so the passage never holds a time-major copy of its forces.
+    Fluctuation {
+        x: &'a [f64],
+        static_m: &'a [f64],
+        half_rho: f64,
+        block: Vec<f64>,
+        first: usize,
+    },
+}
+
+impl ForceSource<'_> {
+    /// Make forcing rows r and r + 1 readable by [`Self::pair`].
+    #[inline(always)]
+    fn ensure(&mut self, normal_mps: &[f64], r: usize) {
+        let Self::Fluctuation {
+            x,
+            static_m,
+            half_rho,
+            block,
+            first,
+        } = self
+        else {
+            return;
+        };
+        if r >= *first && r + 1 < *first + FORCE_BLOCK_ROWS {
+            return;
+        }
+        let (m, steps) = (static_m.len(), normal_mps.len());
+        let rows = FORCE_BLOCK_ROWS.min(steps - r);
+        for (i, &si) in static_m.iter().enumerate() {
+            let xi = &x[i * steps + r..i * steps + r + rows];
+            for (dp, (&xv, &un)) in xi.iter().zip(&normal_mps[r..r + rows]).enumerate() {
+                block[dp * m + i] = *half_rho * un * (un * si + xv);
+            }
+        }
+        *first = r;
+    }
+
+    /// Forcing rows r and r + 1 (after [`Self::ensure`]).
+    #[inline(always)]
+    fn pair(&self, r: usize, m: usize) -> (&[f64], &[f64]) {
+        let (rows, k) = match self {
+            Self::TimeMajor(force) => (*force, r),
+            Self::Fluctuation { block, first, .. } => (block.as_slice(), r - first),
+        };
+        (&rows[k * m..(k + 1) * m], &rows[(k + 1) * m..(k + 2) * m])
+    }
+}
+
+/// [`solve_passage`] with the forces read from `source`; `wind` gives the grid and Ū.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn solve_from<S: StressSink>(
+    deck: &ModalDeck,
+    aero: &DeckAero,
+    wind: &ModalWind,
+    mut source: ForceSource<'_>,
+    t0_s: f64,
+    duration_s: f64,
+    options: PassageOptions,
+    sink: &mut S,
+) -> Result<SolveReport, DynamicsError> {
     let started = Instant::now();
     validate_deck(deck)?;
-    wind.validate(deck)?;
     if aero.coupling() == Some(Coupling::Full) {
         return Err(invalid(
             "passage aeroelastic coupling",
@@ -247,7 +322,12 @@ pub fn solve_passage<S: StressSink>(
         ..SolveReport::default()
     };
     let mut p_prev = vec![0.0; m];
-    let mean0 = wind.modal_force_at(t0_s, &mut p_prev);
+    let (r0, s0, mean0) = wind.locate(t0_s);
+    source.ensure(&wind.mean_mps, r0);
+    let (a, b) = source.pair(r0, m);
+    for ((p, &a), &b) in p_prev.iter_mut().zip(a).zip(b) {
+        *p = a + s0 * (b - a);
+    }
     aero.check(t0_s, mean0)?;
     co.refresh(deck, aero, mean0, dt);
     let u_ref = mean0;
@@ -277,6 +357,7 @@ pub fn solve_passage<S: StressSink>(
         p_prev,
         stress,
         walk,
+        source,
     };
     // The same loop compiled for AVX-512 or AVX where the CPU has it (wider vectors, no FMA:
     // every operation and its order are unchanged, so results are bit-identical to the
@@ -342,6 +423,7 @@ struct LoopState<'a> {
     stress: Vec<f64>,
     /// `None`: locate every step on the forcing grid (t₀ off the grid or Δt given).
     walk: Option<GridWalk>,
+    source: ForceSource<'a>,
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -364,44 +446,13 @@ fn time_loop_avx<S: StressSink>(
     time_loop(st, report, sink)
 }
 
-/// Lanes of the stress accumulators: detail d's stress is Σ_i S_di q_i summed in 8 partial
-/// sums (i mod 8) reduced in a fixed order, then the tail i ≥ 8⌊m/8⌋ (identical for every
-/// vector width).
-const LANES: usize = 8;
-
-/// σ = Σ_i s_i q_i in [`LANES`] partial sums (i mod 8) reduced in a fixed order, then the
-/// tail i ≥ 8⌊m/8⌋ (allocation-free; the chunks vectorise along i).
-#[inline(always)]
-fn dot(s: &[f64], q: &[f64]) -> f64 {
-    let m = q.len().min(s.len());
-    let body = m / LANES * LANES;
-    let mut acc = [0.0f64; LANES];
-    for (sc, qc) in s[..body]
-        .chunks_exact(LANES)
-        .zip(q[..body].chunks_exact(LANES))
-    {
-        let (sc, qc): (&[f64; LANES], &[f64; LANES]) = (
-            sc.try_into().expect("chunks of LANES"),
-            qc.try_into().expect("chunks of LANES"),
-        );
-        for l in 0..LANES {
-            acc[l] += sc[l] * qc[l];
-        }
-    }
-    let mut tail = 0.0;
-    for (si, qi) in s[body..m].iter().zip(&q[body..m]) {
-        tail += si * qi;
-    }
-    (((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]))) + tail
-}
-
 /// Every detail's stress from the modal coordinates: detail d's stress modes are row d of
 /// `stress_modes` (details × m).
 #[inline(always)]
 fn stresses(stress_modes: &[f64], q: &[f64], out: &mut [f64]) {
     let m = q.len();
     for (d, o) in out.iter_mut().enumerate() {
-        *o = dot(&stress_modes[d * m..(d + 1) * m], q);
+        *o = super::dot(&stress_modes[d * m..(d + 1) * m], q);
     }
 }
 
@@ -518,6 +569,7 @@ fn run_row<S: StressSink>(
     step0: u64,
 ) -> Result<usize, DynamicsError> {
     let (deck, wind) = (st.deck, st.wind);
+    st.source.ensure(&wind.mean_mps, r);
     let m = deck.modes();
     let nd = deck.details();
     let (t0_s, dt) = (st.t0_s, st.dt);
@@ -537,10 +589,7 @@ fn run_row<S: StressSink>(
     } = &st.co;
     let (f00, f01, f10, f11) = (&f00[..m], &f01[..m], &f10[..m], &f11[..m]);
     let (g0q, g0v, g1q, g1v) = (&g0q[..m], &g0v[..m], &g1q[..m], &g1v[..m]);
-    let (qa, qb) = (
-        &wind.force[r * m..(r + 1) * m],
-        &wind.force[(r + 1) * m..(r + 2) * m],
-    );
+    let (qa, qb) = st.source.pair(r, m);
     let (qm, vm, pp) = (&mut st.q[..m], &mut st.v[..m], &mut st.p_prev[..m]);
     let stress_modes = &deck.stress_mpa[..nd * m];
     let stress = &mut st.stress[..nd];
@@ -683,6 +732,7 @@ mod tests {
             } else {
                 None
             },
+            source: ForceSource::TimeMajor(&wind.force),
         };
         let report = SolveReport {
             stress_max_mpa: vec![f64::NEG_INFINITY; 3],
@@ -728,6 +778,53 @@ mod tests {
                 assert_eq!(ra.aero_refreshes, rb.aero_refreshes);
             }
             eprintln!("walk {walk}: {variants} vector builds compared");
+        }
+    }
+
+    /// The forces formed from a component-major fluctuation block by block
+    /// ([`ForceSource::Fluctuation`], the modal passage's path) are the time-major forces of
+    /// the same formula: bit-identical stress histories walking the grid and locating steps
+    /// (Δt = 0.007 s, incommensurate with the 0.05 s grid), across block boundaries.
+    #[test]
+    fn blocked_forces_match_time_major() {
+        use crate::dynamics::sink::StressRecorder;
+        let (deck, aero, mut wind) = synthetic_loop_case();
+        let (m, steps) = (6, wind.steps());
+        let x: Vec<f64> = (0..m * steps)
+            .map(|k| ((k * 6151) % 997) as f64 / 997.0 - 0.5)
+            .collect();
+        let static_m: Vec<f64> = (0..m).map(|i| 0.01 * (i as f64 - 2.5)).collect();
+        let half_rho = 0.5 * 1.225;
+        for p in 0..steps {
+            let un = wind.mean_mps[p];
+            for i in 0..m {
+                wind.force[p * m + i] = half_rho * un * (un * static_m[i] + x[i * steps + p]);
+            }
+        }
+        for dt_s in [None, Some(0.007)] {
+            let options = PassageOptions {
+                dt_s,
+                min_steps_per_period: 1.0,
+                ..PassageOptions::default()
+            };
+            let run = |source| {
+                let mut rec = StressRecorder::default();
+                let r =
+                    solve_from(&deck, &aero, &wind, source, 0.0, 19.0, options, &mut rec).unwrap();
+                (rec, r)
+            };
+            let (a, ra) = run(ForceSource::TimeMajor(&wind.force));
+            let (b, rb) = run(ForceSource::Fluctuation {
+                x: &x,
+                static_m: &static_m,
+                half_rho,
+                block: vec![0.0; FORCE_BLOCK_ROWS * m],
+                first: usize::MAX,
+            });
+            assert!(ra.steps > 2 * FORCE_BLOCK_ROWS as u64, "{dt_s:?}");
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&a.stress_mpa), bits(&b.stress_mpa), "{dt_s:?}");
+            assert_eq!(ra.aero_refreshes, rb.aero_refreshes);
         }
     }
 
