@@ -398,7 +398,11 @@ fn hurricane_modal(c: &mut Criterion) {
     // of 20 steps per period.
     use stormlife::dynamics::modal_wind::{SpeedInterpolation, SpeedModel};
     for (name, speed, spp) in [
-        ("default_nodes_20spp", ForcingSettings::new(grid).speed, 20.0),
+        (
+            "default_nodes_20spp",
+            ForcingSettings::new(grid).speed,
+            20.0,
+        ),
         (
             "lagrange_r2_20spp",
             SpeedModel::Evolutionary {

@@ -388,6 +388,26 @@ fn validate_turbulence(t: &Turbulence) -> Result<(), DynamicsError> {
     Ok(())
 }
 
+/// Q_i = ½ρ Ū_n (Ū_n s_i + X_i), the generalised quasi-steady force of mode i (module doc;
+/// Simiu & Scanlan 1996 eq. 6.3.14), from `half_rho` = ½ρ, Ū_n, s_i and X_i.
+#[inline(always)]
+pub(crate) fn buffeting_force(half_rho: f64, normal_mps: f64, static_i: f64, x_i: f64) -> f64 {
+    half_rho * normal_mps * (normal_mps * static_i + x_i)
+}
+
+/// The lowest speed node of an evolutionary speed model: a finite speed in (0, u_max].
+fn check_lowest_node(lowest_node_mps: f64, u_max_mps: f64) -> Result<(), DynamicsError> {
+    if lowest_node_mps.is_finite() && lowest_node_mps > 0.0 && lowest_node_mps <= u_max_mps {
+        Ok(())
+    } else {
+        Err(invalid(
+            "lowest speed node (m/s)",
+            lowest_node_mps,
+            "a finite speed in (0, u_max]",
+        ))
+    }
+}
+
 /// The Cholesky factor Ĥ(x) of Ψ_X(x) = S_X(x; 1 m/s) on a log grid of the reduced frequency
 /// x = n/U (cycles/m), packed lower triangle per node: `h[node * tri + j(j+1)/2 + m]`.
 #[derive(Debug, Clone)]
@@ -600,16 +620,7 @@ impl HurricaneForcing {
                         "≥ 1.4 (at most 9 nodes over a factor 10 in speed); use Linear for finer nodes",
                     ));
                 }
-                if !(lowest_node_mps.is_finite()
-                    && lowest_node_mps > 0.0
-                    && lowest_node_mps <= u_max_mps)
-                {
-                    return Err(invalid(
-                        "lowest speed node (m/s)",
-                        lowest_node_mps,
-                        "a finite speed in (0, u_max]",
-                    ));
-                }
+                check_lowest_node(lowest_node_mps, u_max_mps)?;
                 let mut v = vec![u_max_mps];
                 while v[v.len() - 1] / node_ratio >= lowest_node_mps * (1.0 - 1e-12) {
                     let next = v[v.len() - 1] / node_ratio;
@@ -629,16 +640,7 @@ impl HurricaneForcing {
                         "within [1e-6, 0.1]",
                     ));
                 }
-                if !(lowest_node_mps.is_finite()
-                    && lowest_node_mps > 0.0
-                    && lowest_node_mps <= u_max_mps)
-                {
-                    return Err(invalid(
-                        "lowest speed node (m/s)",
-                        lowest_node_mps,
-                        "a finite speed in (0, u_max]",
-                    ));
-                }
+                check_lowest_node(lowest_node_mps, u_max_mps)?;
                 Vec::new()
             }
             SpeedModel::UniformlyModulated { reference_mps } => {
@@ -1106,7 +1108,7 @@ impl HurricaneForcing {
                 for (dp, &x) in xi.iter().enumerate() {
                     let p = p0 + dp;
                     let un = passage.normal_speed_mps[p];
-                    out.force[p * m + i] = half_rho * un * (un * si + x);
+                    out.force[p * m + i] = buffeting_force(half_rho, un, si, x);
                 }
             }
             p0 = p1;

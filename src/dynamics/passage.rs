@@ -31,6 +31,7 @@
 //! it between its own points and loses variance), and when the solve starts on a grid node the loop walks the grid incrementally (row and
 //! sub-step counters, the fractions j/n tabulated once) instead of locating every t.
 
+use super::modal_wind::buffeting_force;
 use super::sink::StressSink;
 use super::step::{HighestFrequency, choose_dt};
 use super::wind::{DeckAero, ModalWind};
@@ -254,7 +255,7 @@ impl ForceSource<'_> {
         for (i, &si) in static_m.iter().enumerate() {
             let xi = &x[i * steps + r..i * steps + r + rows];
             for (dp, (&xv, &un)) in xi.iter().zip(&normal_mps[r..r + rows]).enumerate() {
-                block[dp * m + i] = *half_rho * un * (un * si + xv);
+                block[dp * m + i] = buffeting_force(*half_rho, un, si, xv);
             }
         }
         *first = r;
@@ -798,7 +799,8 @@ mod tests {
         for p in 0..steps {
             let un = wind.mean_mps[p];
             for i in 0..m {
-                wind.force[p * m + i] = half_rho * un * (un * static_m[i] + x[i * steps + p]);
+                wind.force[p * m + i] =
+                    buffeting_force(half_rho, un, static_m[i], x[i * steps + p]);
             }
         }
         for dt_s in [None, Some(0.007)] {

@@ -527,9 +527,10 @@ impl Synthesizer {
         self.emit(factor, ws, Some(weight), out, true)
     }
 
-    /// `out = f` or `out = weight · f` (overwrite, one pass over `out`) or `out += weight · f`: [`Self::emit_impl`]
-    /// compiled for AVX2 where the CPU has it (every operation is element-wise, without FMA,
-    /// so the result is bit-identical to the baseline build; the FFT picks its own kernels).
+    /// `out = f` or `out = weight · f` (overwrite, one pass over `out`) or `out += weight · f`:
+    /// [`Self::emit_impl`] compiled for AVX2 where the CPU has it (every operation is
+    /// element-wise, without FMA, so the result is bit-identical to the baseline build; the FFT
+    /// picks its own kernels).
     fn emit(
         &self,
         factor: &SpectralFactor,
@@ -770,7 +771,7 @@ fn weighted_pair<const ASSIGN: bool>(
     }
 }
 
-/// `out[p] += w[p]·re z[p]` (as [`weighted_pair`], one component).
+/// `out[p] += w[p]·re z[p]` (`=` when `ASSIGN`; as [`weighted_pair`], one component).
 #[inline(always)]
 fn weighted_one<const ASSIGN: bool>(out: &mut [f64], z: &[Complex32], w: &[f64]) {
     let n = out.len().min(z.len()).min(w.len());
