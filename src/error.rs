@@ -36,9 +36,6 @@ pub enum Error {
     /// make up a run: exit status 2), or block data that cannot be read (exit status 1).
     #[error(transparent)]
     RunFolder(#[from] RunFolderError),
-    /// A capability that is not built yet: said plainly, never faked.
-    #[error("{0} is not built yet ({1})")]
-    NotBuilt(&'static str, &'static str),
     /// The worker threads could not be started.
     #[error("cannot start {threads} worker threads: {source}")]
     Threads {
@@ -78,11 +75,9 @@ impl Error {
             | Self::Field(_)
             | Self::Vehicle(_)
             | Self::Aero(_) => true,
-            Self::Output(_)
-            | Self::NotBuilt(..)
-            | Self::Interrupted
-            | Self::Threads { .. }
-            | Self::Realisation(_) => false,
+            Self::Output(_) | Self::Interrupted | Self::Threads { .. } | Self::Realisation(_) => {
+                false
+            }
         }
     }
 }

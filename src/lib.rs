@@ -30,3 +30,6 @@ pub mod study;
 pub mod vehicles;
 
 pub use error::{Error, Result};
+
+/// Standard acceleration of gravity (m/s²; 3rd CGPM 1901, ISO 80000-3).
+pub const G_MPS2: f64 = 9.80665;

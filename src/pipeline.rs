@@ -37,8 +37,21 @@ use std::path::{Path, PathBuf};
 /// Realisations per block: the unit of parallel work, of output batches and of progress.
 pub const BLOCK_SIZE: u64 = 2048;
 
-/// File metadata shared by every output of a run.
+/// File metadata shared by every output of a run. Each data file the plan read is an entry
+/// `data_file:<name>` holding the digest of its bytes, so a run's identity (and with it
+/// `--resume` and `merge`) sees an edited data file and names it.
 pub fn file_meta(plan: &Plan) -> FileMeta {
+    with_data_files(file_meta_of_plan(plan), &plan.data_files)
+}
+
+/// `meta` with an entry per data file.
+fn with_data_files(meta: FileMeta, files: &[crate::study::check::DataFile]) -> FileMeta {
+    files
+        .iter()
+        .fold(meta, |m, f| m.with(&f.meta_key(), f.digest.clone()))
+}
+
+fn file_meta_of_plan(plan: &Plan) -> FileMeta {
     FileMeta::default()
         .with("seed", plan.seed.to_string())
         .with("realisations", plan.realisations.to_string())
@@ -120,6 +133,90 @@ pub fn layout(plan: &Plan, block_size: u64) -> Result<Layout> {
     Ok(Layout::new(plan.realisations, block_size)?)
 }
 
+/// What a physics run builds from its plan before it simulates anything: the scene (bridge
+/// model and modes, aerodynamics, fields, road, vehicles), the storm traffic thresholds, the
+/// plan's details on the modal deck and the everyday library's layout. Every input the user
+/// wrote is read and checked on the way here, so `check` and `run --dry-run` build it too
+/// ([`validate`]) and a run that passes them cannot fail later on bad input.
+pub struct PhysicsSetup {
+    pub scene: crate::scene::Scene,
+    /// The open / restricted / closed wind thresholds ([hurricanes], or METHOD.md §6's).
+    pub thresholds: crate::fields::hurricane::TrafficThresholds,
+    /// Index on the modal deck of each of the plan's details.
+    pub order: Vec<usize>,
+    pub layout: library::Layout,
+    /// Road level of each year of the service life.
+    pub road_by_year: Vec<usize>,
+}
+
+impl PhysicsSetup {
+    /// Build the scene and the library layout of a physics plan.
+    pub fn new(plan: &Plan, physics: &crate::study::physics::PhysicsPlan) -> Result<Self> {
+        let scene = crate::scene::Scene::from_raw(
+            &physics.raw,
+            &plan.path,
+            plan.text.clone(),
+            Some(plan.seed),
+        )?;
+        // Without [hurricanes] there are no storms, and the everyday traffic rules take the
+        // METHOD.md §6 thresholds.
+        let thresholds = scene
+            .hurricanes
+            .as_ref()
+            .map_or_else(Default::default, |h| h.thresholds);
+        let order = plan
+            .details
+            .iter()
+            .map(|d| {
+                scene
+                    .deck
+                    .detail_names
+                    .iter()
+                    .position(|n| *n == d.name)
+                    .ok_or_else(|| {
+                        crate::Error::Usage(format!(
+                            "detail `{}` is not a [[bridge.detail]] of the scene",
+                            d.name
+                        ))
+                    })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let (layout, road_by_year) = exposure::layout(
+            &scene,
+            &physics.library,
+            thresholds,
+            plan.service_life_y,
+            plan.details.len(),
+        )?;
+        Ok(Self {
+            scene,
+            thresholds,
+            order,
+            layout,
+            road_by_year,
+        })
+    }
+
+    /// The simulator of the library cells and storms on this scene.
+    pub fn simulator(&self, wind_record_s: f64) -> Result<scene_sim::SceneSimulator<'_>> {
+        scene_sim::SceneSimulator::new(&self.scene, &self.layout, wind_record_s, self.order.clone())
+    }
+}
+
+/// Check a plan as far as a run would before its first simulation: for a physics study the
+/// scene, the library layout and the simulator are built ([`PhysicsSetup`]); a measured-spectrum
+/// plan is checked whole by its resolve. `Some` holds the physics set-up for describing it.
+pub fn validate(plan: &Plan) -> Result<Option<PhysicsSetup>> {
+    match &plan.kind {
+        StudyKind::Measured(_) => Ok(None),
+        StudyKind::Physics(p) => {
+            let setup = PhysicsSetup::new(plan, p)?;
+            setup.simulator(p.library.wind_record_s)?;
+            Ok(Some(setup))
+        }
+    }
+}
+
 /// The physics-driven study (issue #6): the scene, the everyday damage library (written to
 /// `conditions.parquet`), then the realisations with storms solved in time.
 fn physics_run(
@@ -130,44 +227,15 @@ fn physics_run(
     progress: &dyn Progress,
 ) -> Result<RunOutcome> {
     use crate::Error;
-    let scene = crate::scene::Scene::from_raw(
-        &physics.raw,
-        &plan.path,
-        plan.text.clone(),
-        Some(plan.seed),
-    )?;
-    // Without [hurricanes] there are no storms, and the everyday traffic rules take the
-    // METHOD.md §6 thresholds.
+    let setup = PhysicsSetup::new(plan, physics)?;
+    let scene = &setup.scene;
     let hurricanes = scene.hurricanes.as_ref();
-    let thresholds = hurricanes.map_or_else(Default::default, |h| h.thresholds);
-    let order = plan
-        .details
-        .iter()
-        .map(|d| {
-            scene
-                .deck
-                .detail_names
-                .iter()
-                .position(|n| *n == d.name)
-                .ok_or_else(|| {
-                    Error::Usage(format!(
-                        "detail `{}` is not a [[bridge.detail]] of the scene",
-                        d.name
-                    ))
-                })
-        })
-        .collect::<Result<Vec<_>>>()?;
+    let thresholds = setup.thresholds;
     let lib = &physics.library;
-    let (layout, road_by_year) = exposure::layout(
-        &scene,
-        lib,
-        thresholds,
-        plan.service_life_y,
-        plan.details.len(),
-    )?;
-    let simulator = scene_sim::SceneSimulator::new(&scene, &layout, lib.wind_record_s, order)?;
+    let layout = &setup.layout;
+    let simulator = setup.simulator(lib.wind_record_s)?;
     let curves: Vec<_> = plan.details.iter().map(|d| d.curve.clone()).collect();
-    let cells = library::crossing_cells(&layout).len();
+    let cells = library::crossing_cells(layout).len();
     let jobs = cells as u64 * u64::from(lib.samples_per_cell)
         + layout.wind.bins() as u64 * u64::from(lib.wind_samples);
     let settings = library::BuildSettings {
@@ -176,7 +244,13 @@ fn physics_run(
         wind_record_s: lib.wind_record_s,
     };
     let names: Vec<String> = plan.details.iter().map(|d| d.name.clone()).collect();
-    let key = library_cache::key(&plan.text, plan.seed, plan.service_life_y, &names);
+    let key = library_cache::key(
+        &plan.text,
+        plan.seed,
+        plan.service_life_y,
+        &names,
+        &scene.data_files,
+    );
     let lookup = options.library_cache.as_deref().map(|dir| {
         let found = library_cache::load(dir, &key, cells, layout.wind.bins(), settings);
         (dir, found)
@@ -195,7 +269,7 @@ fn physics_run(
             }
             let samples = library::Samples::simulate(
                 &simulator,
-                &layout,
+                layout,
                 settings,
                 crate::random::Seeds::new(plan.seed),
                 &|_| progress.stage_step("library simulations", jobs),
@@ -211,15 +285,15 @@ fn physics_run(
             samples
         }
     };
-    let library = library::Library::from_samples(layout, settings, samples, &curves)?;
-    let meta = file_meta(plan);
+    let library = library::Library::from_samples(layout.clone(), settings, samples, &curves)?;
+    let meta = with_data_files(file_meta(plan), &scene.data_files);
     std::fs::create_dir_all(&options.out_dir)
         .map_err(|e| Error::Usage(format!("cannot create {}: {e}", options.out_dir.display())))?;
     conditions::write(&library, &names, &options.out_dir, &meta)?;
     let model = physics::PhysicsModel::new(
         plan,
         &library,
-        road_by_year,
+        setup.road_by_year.clone(),
         hurricanes.map(|h| h.hazard.clone()),
         physics::StormRules {
             thresholds,

@@ -49,7 +49,7 @@ pub enum Purpose {
 
 /// SplitMix64 finaliser (Steele, Lea & Flood 2014, "Fast splittable pseudorandom number
 /// generators", OOPSLA): a bijective 64-bit mixer with full avalanche.
-const fn splitmix64(mut z: u64) -> u64 {
+pub const fn splitmix64(mut z: u64) -> u64 {
     z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);

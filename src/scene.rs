@@ -142,6 +142,8 @@ pub struct Scene {
     models: Vec<Vehicle>,
     /// DeckAero per wind side (towards +y, towards −y), built on first use.
     deck_aero: [OnceLock<DeckAero>; 2],
+    /// The data files the scene read ([aero] derivatives, vehicle model files), with digests.
+    pub data_files: Vec<crate::study::check::DataFile>,
 }
 
 impl std::fmt::Debug for Scene {
@@ -700,11 +702,157 @@ impl Scene {
             modal_time,
             models,
             deck_aero: [OnceLock::new(), OnceLock::new()],
+            data_files: ctx.data_files()?,
         })
     }
 
     fn ctx(&self) -> Ctx<'_> {
         Ctx::root(&self.path)
+    }
+
+    /// The resolved scene as text for `check`: what each section became after resolve.
+    pub fn describe(&self) -> String {
+        use std::fmt::Write as _;
+        let mut s = String::new();
+        let d = &self.deck;
+        let f_hz = |i: usize| d.omega_rad_s[i] / std::f64::consts::TAU;
+        let _ = writeln!(
+            s,
+            "bridge       deck {:.1} m long, {:.1} m wide, {} deck nodes; {} modes {:.3}–{:.3} Hz (modal analysis {:.2} s)",
+            self.deck.length_m(),
+            d.width_m,
+            d.nodes(),
+            d.modes(),
+            f_hz(0),
+            f_hz(d.modes() - 1),
+            self.modal_time.as_secs_f64()
+        );
+        let _ = writeln!(
+            s,
+            "  details    {} on the deck: {}",
+            d.details(),
+            d.detail_names.join(", ")
+        );
+        match &self.aero {
+            Some(a) => {
+                let c = &a.section;
+                let _ = writeln!(
+                    s,
+                    "aero         B {:.2} m, D {:.2} m, C_D {}, C_L {} (slope {}/rad), C_M {} (slope {}/rad); derivatives {}, stable to {} m/s",
+                    c.width_m,
+                    c.depth_m,
+                    c.drag,
+                    c.lift,
+                    c.lift_slope,
+                    c.moment,
+                    c.moment_slope,
+                    a.derivatives_label,
+                    a.stability_check_mps
+                );
+            }
+            None => {
+                let _ = writeln!(s, "aero         none: no wind forces on the deck");
+            }
+        }
+        if let Some(site) = &self.site {
+            let _ = writeln!(
+                s,
+                "site         {}: latitude {}°, deck {} m above ground, bridge axis {}°, z0 {} m",
+                site.name, site.latitude_deg, site.deck_height_m, site.bridge_axis_deg, site.z0_m
+            );
+        }
+        match &self.wind {
+            Some(w) => {
+                let _ = writeln!(
+                    s,
+                    "wind         Δt {} s, cut-off {} Hz, {} deck points, everyday records {} s, {}",
+                    w.dt_s,
+                    w.cutoff_hz,
+                    w.deck_x_m.len(),
+                    w.everyday_duration_s,
+                    if w.climate.is_some() {
+                        "everyday climate by sector"
+                    } else {
+                        "no everyday climate (still air)"
+                    }
+                );
+            }
+            None => {
+                let _ = writeln!(s, "wind         none: still air");
+            }
+        }
+        match &self.hurricanes {
+            Some(h) => {
+                let z = &h.hazard;
+                let _ = writeln!(
+                    s,
+                    "hurricanes   {:.4} storms/year within {:.0} km, category shares {:?}, passages {:.1} h; restricted from {} m/s, closed from {} m/s",
+                    z.rate_per_year,
+                    z.influence_radius_m / 1e3,
+                    z.category_shares,
+                    h.passage_duration_s / 3600.0,
+                    h.thresholds.restrict_mps,
+                    h.thresholds.close_mps
+                );
+            }
+            None => {
+                let _ = writeln!(s, "hurricanes   none");
+            }
+        }
+        let road = self.road.unwrap_or_else(default_road);
+        let _ = writeln!(
+            s,
+            "road         {}; profile step {} m{}{}{}",
+            match self.road_class() {
+                Some(c) => format!("class {}", c.name()),
+                None => "roughness as given".to_string(),
+            },
+            road.dx_m,
+            if self.road.is_none() {
+                " (no [road]: METHOD.md §1 defaults)"
+            } else {
+                ""
+            },
+            road.fault
+                .map(|f| format!(", fault {} m high at x = {} m", f.height_m, f.x_m))
+                .unwrap_or_default(),
+            if road.deterioration.is_some() {
+                ", deteriorating (Paterson 1987) with resurfacing"
+            } else {
+                ""
+            }
+        );
+        if let Some(v) = &self.vehicles {
+            for lane in &v.lanes {
+                let _ = writeln!(
+                    s,
+                    "  lane       {} at y = {} m, {}, {:.2} of its direction",
+                    lane.name,
+                    lane.y_m,
+                    format!("{:?}", lane.direction).to_lowercase(),
+                    lane.share
+                );
+            }
+            for c in &v.classes {
+                let _ = writeln!(
+                    s,
+                    "  vehicle    {} ({}): share {:.3}, mean gross weight {:.1} kN, speed {} m/s{}{}",
+                    c.name,
+                    c.model_label,
+                    c.share,
+                    c.gross_weight_n.mean() / 1e3,
+                    c.speed_mps.describe(),
+                    if c.truck { ", truck" } else { "" },
+                    if c.high_profile { ", high-profile" } else { "" }
+                );
+            }
+            let _ = writeln!(
+                s,
+                "  storm      traffic ×{} before closure, ×{} after, windows of {} s",
+                v.storm.evacuation_factor, v.storm.after_factor, v.storm.window_s
+            );
+        }
+        s
     }
 
     /// A section the call needs is absent (bad input, exit status 2).

@@ -15,6 +15,9 @@ pub struct Args {
     /// Number of realisations overriding the study's.
     #[arg(long)]
     pub realisations: Option<u64>,
+    /// Also print the composed study (the file after `extends` and `remove`) as TOML.
+    #[arg(long)]
+    pub composed: bool,
 }
 
 pub fn execute(args: Args, global: Global) -> Result<()> {
@@ -25,8 +28,18 @@ pub fn execute(args: Args, global: Global) -> Result<()> {
             realisations: args.realisations,
         },
     )?;
+    // Everything a run builds before its first simulation: for a study with a [bridge] the
+    // bridge model and its modes, the aerodynamics, fields, road, vehicles and the library.
+    let setup = stormlife::pipeline::validate(&plan)?;
     if !global.quiet {
         print!("{}", plan.describe());
+        if let Some(setup) = &setup {
+            print!("{}", setup.scene.describe());
+        }
+        if args.composed {
+            println!("--- the composed study (after extends/remove) ---");
+            print!("{}", plan.text);
+        }
         println!("ok: {} is a valid study", args.study.display());
     }
     Ok(())

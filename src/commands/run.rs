@@ -172,6 +172,9 @@ pub fn execute(args: Args, global: Global) -> Result<()> {
         None => 0..layout.blocks(),
     };
     if args.dry_run {
+        // The preflight builds what a run builds before its first simulation (`check`'s path),
+        // so a study that passes it cannot fail in the tasks on bad input.
+        pipeline::validate(&plan)?;
         dry_run(&plan, &layout, shard, args.shards);
         return Ok(());
     }

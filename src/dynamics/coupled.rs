@@ -1201,3 +1201,108 @@ impl<'a> CoupledSolver<'a> {
         Ok(report)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::aero::{Coupling, FlutterDerivatives, SectionCoefficients, VehicleAeroCurves};
+    use crate::dynamics::oracle::synthetic_cable_stayed_deck;
+    use crate::dynamics::sink::StressRecorder;
+    use crate::dynamics::{DeckAero, ModalWind, RoadTrack, WindInput};
+    use crate::vehicles::{Builtin, Direction};
+
+    /// The AVX build of the time loop ([`CoupledSolver::run`]'s dispatch) is the same loop
+    /// compiled with wider vectors and no FMA: bit-identical stresses, displacements, contact
+    /// forces and counters for an HS20 on a rough road in turbulent wind, with self-excited
+    /// terms, over the 40-mode synthetic deck. x86-64 CPUs without AVX cannot run the
+    /// variant, and the test says so by failing rather than passing without a comparison.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn run_avx_bit_identical() {
+        assert!(
+            std::arch::is_x86_feature_detected!("avx"),
+            "this CPU has no AVX: the vector build cannot be compared"
+        );
+        let deck = synthetic_cable_stayed_deck(40);
+        let s = SectionCoefficients {
+            width_m: 23.0,
+            depth_m: 4.0,
+            drag: 1.0,
+            lift: -0.1,
+            moment: 0.02,
+            drag_slope: 0.0,
+            lift_slope: 3.5,
+            moment_slope: 1.1,
+        };
+        let aero = DeckAero::new(
+            &deck,
+            s,
+            crate::aero::WindSide::TowardPositiveY,
+            Some((FlutterDerivatives::QuasiSteady(s), Coupling::ModeByMode)),
+            120.0,
+        )
+        .unwrap();
+        let modal = ModalWind {
+            t0_s: 0.0,
+            dt_s: 0.5,
+            modes: 40,
+            mean_mps: (0..8).map(|k| 18.0 + k as f64).collect(),
+            force: (0..320).map(|i| (i as f64 * 0.37).sin() * 200.0).collect(),
+        };
+        let truck = Builtin::Hs20.build().unwrap();
+        let curves = VehicleAeroCurves::builtin().unwrap();
+        let lorry = VehicleAeroCurves::find(&curves, "lorry").unwrap();
+        let road = RoadTrack {
+            x0_m: -50.0,
+            dx_m: 0.25,
+            elevation_m: (0..4000).map(|i| 0.004 * (i as f64 * 0.9).sin()).collect(),
+            slope: None,
+        };
+        let roads = [road];
+        let run = VehicleRun {
+            vehicle: &truck,
+            curves: Some(&lorry),
+            entry_time_s: 0.0,
+            speed_mps: 25.0,
+            direction: Direction::Forward,
+            lane_y_m: 3.6,
+            approach_m: 20.0,
+            left_track: 0,
+            right_track: 0,
+        };
+        let solve = |avx: bool| {
+            let mut solver = CoupledSolver::new(
+                &deck,
+                &[run],
+                &roads,
+                Some((&aero, WindInput::Modal(&modal))),
+                0.0,
+                3.0,
+                SolverOptions::default(),
+            )
+            .unwrap();
+            let mut sink = StressRecorder::default();
+            let mut seen: Vec<u64> = Vec::new();
+            let observe = |v: &StepView<'_>| {
+                seen.extend(v.q.iter().chain(v.contact_force_n).map(|x| x.to_bits()));
+            };
+            let report = if avx {
+                // SAFETY: AVX was detected above.
+                unsafe { solver.run_avx(&mut sink, observe) }.unwrap()
+            } else {
+                solver.run_impl(&mut sink, observe).unwrap()
+            };
+            let stress: Vec<u64> = sink.stress_mpa.iter().map(|x| x.to_bits()).collect();
+            (
+                stress,
+                seen,
+                report.steps,
+                report.contact_iterations,
+                report.aero_refreshes,
+            )
+        };
+        let (base, vector) = (solve(false), solve(true));
+        assert!(base.2 > 100 && !base.0.is_empty());
+        assert_eq!(base, vector);
+    }
+}

@@ -778,6 +778,11 @@ mod tests {
                 assert_eq!(bits(&ra.stress_min_mpa), bits(&rb.stress_min_mpa));
                 assert_eq!(ra.aero_refreshes, rb.aero_refreshes);
             }
+            // A CPU without AVX cannot compare anything: fail rather than pass vacuously.
+            assert!(
+                variants >= 1,
+                "walk {walk}: no vector build ran on this CPU"
+            );
             eprintln!("walk {walk}: {variants} vector builds compared");
         }
     }

@@ -856,6 +856,47 @@ mod tests {
         ));
     }
 
+    /// The AVX2 build of the line fill and accumulation ([`Synthesizer::emit`]'s dispatch) is the
+    /// baseline loop compiled with wider vectors and no FMA: bit-identical output in all three
+    /// modes (overwrite, weighted assign, weighted accumulate), on a grid whose length is not a
+    /// multiple of any vector width. x86-64 CPUs without AVX2 cannot run the variant, and the
+    /// test says so by failing rather than passing without comparing anything.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn emit_avx2_bit_identical() {
+        assert!(
+            std::arch::is_x86_feature_detected!("avx2"),
+            "this CPU has no AVX2: the vector build cannot be compared"
+        );
+        let e = Expo { x: [0.0, 1.0, 3.0] };
+        let steps = 4093;
+        let grid = SynthesisGrid::new(0.05, steps, 8.0, None).unwrap();
+        let syn = Synthesizer::new(grid, 3, DEFAULT_NODES_PER_DECADE).unwrap();
+        let factor = syn.factor(&e).unwrap();
+        let weight: Vec<f64> = (0..steps).map(|p| 0.5 + (p as f64 * 0.01).sin()).collect();
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let mut rng = stream(3, 0, Purpose::Command, 0);
+        let mut ws = syn.workspace();
+        syn.draw_phases(&mut rng, &mut ws);
+        let cases: [(Option<&[f64]>, bool); 3] =
+            [(None, true), (Some(&weight), true), (Some(&weight), false)];
+        for (w, overwrite) in cases {
+            let start: Vec<f64> = (0..3 * steps).map(|i| (i as f64).cos()).collect();
+            let (mut a, mut b) = (start.clone(), start);
+            syn.emit_impl(&factor, &mut ws, w, &mut a, overwrite)
+                .unwrap();
+            // SAFETY: AVX2 was detected above.
+            unsafe { syn.emit_avx2(&factor, &mut ws, w, &mut b, overwrite) }.unwrap();
+            assert_eq!(
+                bits(&a),
+                bits(&b),
+                "weight {}, overwrite {overwrite}",
+                w.is_some()
+            );
+            assert!(a.iter().any(|&x| x != 0.0));
+        }
+    }
+
     /// Reference: Deodatis (1996) §4, ergodicity of the double-indexed lines: over one period
     /// every sample's periodogram at line k equals Δn·H_j,m(k) H_k,m(k) (only column m(k) lives
     /// on line k), so over a base band of N lines it reproduces Σ_m H_jm H_km Δn = S_jk(n_c) Δn

@@ -52,6 +52,11 @@ pub enum RoadClass {
 }
 
 impl RoadClass {
+    /// The class's name in a study file (Cai convention; ISO 8608 calls them A–E).
+    pub fn name(self) -> &'static str {
+        ["very_good", "good", "average", "poor", "very_poor"][self.index()]
+    }
+
     fn index(self) -> usize {
         match self {
             Self::VeryGood => 0,

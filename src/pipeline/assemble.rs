@@ -12,6 +12,7 @@
 //! process, thread count, shard or restart produced each block.
 
 use super::blocks::{self, Identity, Layout, Manifest, RunFolder, RunFolderError, State};
+use super::conditions::CONDITIONS_FILE;
 use super::runner::RunSummary;
 use super::tables::{self, RELIABILITY_FILE};
 use crate::Result;
@@ -360,9 +361,73 @@ pub fn merge(inputs: &[PathBuf], out_dir: &Path) -> Result<RunSummary> {
         .map(|o| found[o.unwrap_or(0)].0.as_path())
         .collect();
     let mut summary = assemble(out_dir, &identity, &sources, None)?;
+    if let Some(library) = shared_library(&found)? {
+        summary.files.push(library.write_to(out_dir)?);
+    }
     folder.mark_assembled(&summary.files)?;
     summary.seconds = start.elapsed().as_secs_f64();
     Ok(summary)
+}
+
+/// A physics study's `conditions.parquet` (the everyday damage library) as every shard wrote it.
+struct SharedLibrary(Vec<u8>);
+
+impl SharedLibrary {
+    /// Write it atomically into the merged folder.
+    fn write_to(&self, out_dir: &Path) -> Result<PathBuf> {
+        use std::io::Write as _;
+        let file = AtomicFile::create(&out_dir.join(CONDITIONS_FILE))?;
+        file.file()
+            .write_all(&self.0)
+            .map_err(|source| OutputError::Io {
+                path: out_dir.join(CONDITIONS_FILE),
+                source,
+            })?;
+        Ok(file.commit()?)
+    }
+}
+
+/// The library every shard of a physics study computed from the same inputs: the same bytes in
+/// each shard folder (refused otherwise, naming the two folders), `None` for a study without one.
+fn shared_library(found: &[(PathBuf, Manifest)]) -> Result<Option<SharedLibrary>> {
+    let read = |dir: &Path| -> Result<Option<Vec<u8>>> {
+        let path = dir.join(CONDITIONS_FILE);
+        match std::fs::read(&path) {
+            Ok(bytes) => Ok(Some(bytes)),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+            Err(source) => Err(RunFolderError::Io { path, source }.into()),
+        }
+    };
+    let copies = found
+        .iter()
+        .map(|(dir, _)| read(dir).map(|b| (dir, b)))
+        .collect::<Result<Vec<_>>>()?;
+    let Some((first_dir, first)) = copies.iter().find_map(|(d, b)| b.as_ref().map(|b| (*d, b)))
+    else {
+        return Ok(None);
+    };
+    for (dir, bytes) in &copies {
+        match bytes {
+            None => {
+                return Err(RunFolderError::LibraryMissing {
+                    dir: (*dir).clone(),
+                    other: first_dir.clone(),
+                    file: CONDITIONS_FILE,
+                }
+                .into());
+            }
+            Some(b) if b != first => {
+                return Err(RunFolderError::LibraryMismatch {
+                    dir: (*dir).clone(),
+                    other: first_dir.clone(),
+                    file: CONDITIONS_FILE,
+                }
+                .into());
+            }
+            Some(_) => {}
+        }
+    }
+    Ok(Some(SharedLibrary(first.clone())))
 }
 
 #[cfg(test)]

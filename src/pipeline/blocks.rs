@@ -113,6 +113,20 @@ pub enum RunFolderError {
         other: PathBuf,
         difference: String,
     },
+    #[error(
+        "{dir} and {other} hold different {file}: the shards' everyday damage libraries differ, so they are not shards of one run"
+    )]
+    LibraryMismatch {
+        dir: PathBuf,
+        other: PathBuf,
+        file: &'static str,
+    },
+    #[error("{dir} has no {file}, which {other} has: the shard is incomplete")]
+    LibraryMissing {
+        dir: PathBuf,
+        other: PathBuf,
+        file: &'static str,
+    },
     #[error("{first} and {second} both hold {what}: give each shard once")]
     Duplicate {
         first: PathBuf,
@@ -278,10 +292,7 @@ impl Layout {
     }
 }
 
-/// The xxHash64 (seed 0) of `bytes` as 16 hex digits.
-pub fn digest(bytes: &[u8]) -> String {
-    format!("{:016x}", twox_hash::XxHash64::oneshot(0, bytes))
-}
+pub use crate::study::check::digest;
 
 /// One output table as the identity sees it: its file and a canonical text of its schema.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]

@@ -17,6 +17,7 @@
 use super::blocks::digest;
 use super::library::{BuildSettings, Samples};
 use crate::output::{AtomicFile, OutputError};
+use crate::study::check::DataFile;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -45,7 +46,13 @@ struct StoredRef<'a> {
 }
 
 /// The cache key of a physics study's library (module doc).
-pub fn key(study_text: &str, seed: u64, service_life_y: u32, details: &[String]) -> String {
+pub fn key(
+    study_text: &str,
+    seed: u64,
+    service_life_y: u32,
+    details: &[String],
+    data_files: &[DataFile],
+) -> String {
     let table: toml::Table = toml::from_str(study_text).unwrap_or_default();
     let mut parts = serde_json::Map::new();
     for s in SECTIONS {
@@ -67,6 +74,11 @@ pub fn key(study_text: &str, seed: u64, service_life_y: u32, details: &[String])
         "details": details,
         "sections": parts,
         "thresholds": thresholds,
+        // The bytes of the data files the scene read ([aero] derivatives, vehicle models).
+        "data_files": data_files
+            .iter()
+            .map(|f| [f.name.display().to_string(), f.digest.clone()])
+            .collect::<Vec<_>>(),
     });
     digest(id.to_string().as_bytes())
 }

@@ -21,8 +21,7 @@
 use super::assembly::MassMatrix;
 use super::transform::Mat12;
 
-/// Standard gravity (m/s², CGPM 1901).
-pub const G_MPS2: f64 = 9.80665;
+pub use crate::G_MPS2;
 
 /// Stiffness and mass of one cable element.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -283,18 +283,11 @@ pub(crate) struct Eigen {
 const MAX_ROUNDS: usize = 4;
 const CHECK_EVERY: usize = 10;
 
-fn splitmix(mut z: u64) -> u64 {
-    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
-
 /// The fixed start vector of round `round`, restart `restart`.
 fn start_vector(out: &mut [f64], round: usize, restart: usize) {
     let salt = ((round as u64) << 40) ^ ((restart as u64) << 20);
     for (i, v) in out.iter_mut().enumerate() {
-        *v = (splitmix(i as u64 ^ salt) >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+        *v = (crate::random::splitmix64(i as u64 ^ salt) >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
     }
 }
 

@@ -2,13 +2,38 @@
 //! value and what is allowed.
 
 use super::StudyError;
+use std::cell::RefCell;
 use std::path::{Path, PathBuf};
+use std::rc::Rc;
 
-/// Where in the study file a value sits: the file and the dotted key path.
+/// Where in the study file a value sits: the file and the dotted key path. The contexts of one
+/// resolve share a record of the data files it names ([`Ctx::data_path`]), from which the run's
+/// identity digests their bytes ([`DataFile`]).
 #[derive(Debug, Clone)]
 pub struct Ctx<'a> {
     pub file: &'a Path,
     pub key: String,
+    files: Rc<RefCell<Vec<(PathBuf, PathBuf)>>>,
+}
+
+/// A data file a study read: the path as the study names it and the xxHash64 of its bytes.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct DataFile {
+    pub name: PathBuf,
+    pub digest: String,
+}
+
+/// The xxHash64 of some bytes as 16 hex digits: the digest of data files and run identities
+/// (a change detector, not a cryptographic hash).
+pub fn digest(bytes: &[u8]) -> String {
+    format!("{:016x}", twox_hash::XxHash64::oneshot(0, bytes))
+}
+
+impl DataFile {
+    /// The metadata entry naming this file in a run's identity (`data_file:<name>`).
+    pub fn meta_key(&self) -> String {
+        format!("data_file:{}", self.name.display())
+    }
 }
 
 impl<'a> Ctx<'a> {
@@ -16,6 +41,7 @@ impl<'a> Ctx<'a> {
         Self {
             file,
             key: String::new(),
+            files: Rc::default(),
         }
     }
 
@@ -29,6 +55,7 @@ impl<'a> Ctx<'a> {
         Ctx {
             file: self.file,
             key,
+            files: Rc::clone(&self.files),
         }
     }
 
@@ -37,16 +64,41 @@ impl<'a> Ctx<'a> {
         Ctx {
             file: self.file,
             key: format!("{}[{i}]", self.key),
+            files: Rc::clone(&self.files),
         }
     }
 
-    /// A data file path given in the study, taken relative to the study's folder.
+    /// A data file path given in the study, taken relative to the study's folder; the file is
+    /// recorded for [`Ctx::data_files`].
     pub fn data_path(&self, relative: &Path) -> PathBuf {
-        if relative.is_absolute() {
+        let path = if relative.is_absolute() {
             relative.to_path_buf()
         } else {
             self.file.parent().unwrap_or(Path::new(".")).join(relative)
+        };
+        let mut files = self.files.borrow_mut();
+        if !files.iter().any(|(name, _)| name == relative) {
+            files.push((relative.to_path_buf(), path.clone()));
         }
+        path
+    }
+
+    /// The data files this resolve named, each with the digest of its bytes as they are now,
+    /// in the order first named. A file that cannot be read again is an error naming it.
+    pub fn data_files(&self) -> Result<Vec<DataFile>, StudyError> {
+        self.files
+            .borrow()
+            .iter()
+            .map(|(name, path)| {
+                let bytes = std::fs::read(path).map_err(|e| {
+                    self.invalid(path.display(), format!("cannot read the data file: {e}"))
+                })?;
+                Ok(DataFile {
+                    name: name.clone(),
+                    digest: digest(&bytes),
+                })
+            })
+            .collect()
     }
 
     pub fn invalid(&self, value: impl std::fmt::Display, allowed: impl Into<String>) -> StudyError {

@@ -48,6 +48,8 @@ pub struct Plan {
     pub traffic: TrafficVolume,
     pub corrosion: Option<Corrosion>,
     pub kind: StudyKind,
+    /// The data files the resolve read (measured spectra), with the digests of their bytes.
+    pub data_files: Vec<super::check::DataFile>,
 }
 
 fn missing(ctx: &Ctx, section: &str, why: &str) -> StudyError {
@@ -243,6 +245,7 @@ impl Plan {
             traffic,
             corrosion,
             kind,
+            data_files: ctx.data_files()?,
         })
     }
 

@@ -15,8 +15,7 @@ use super::VehicleError;
 use super::model::{AeroMaps, ContactLaw, ContactPoint, Vehicle};
 use serde::Deserialize;
 
-/// Standard gravity (m/s², ISO 80000-3).
-pub const G_MPS2: f64 = 9.80665;
+pub use crate::G_MPS2;
 
 /// The built-in vehicle types.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

@@ -55,6 +55,18 @@ pub enum Distribution {
 }
 
 impl Distribution {
+    /// Human-readable form for `check` (in the variable's own unit).
+    pub fn describe(&self) -> String {
+        match *self {
+            Self::Fixed(v) => format!("{v}"),
+            Self::TruncatedNormal { mean, sd, min, max } => {
+                format!("normal(mean {mean}, sd {sd}) within [{min}, {max}]")
+            }
+            Self::LogNormal { mean, cov } => format!("lognormal(mean {mean}, COV {cov})"),
+            Self::Uniform { low, high } => format!("uniform({low}, {high})"),
+        }
+    }
+
     fn validate(&self, what: &str) -> Result<(), VehicleError> {
         let err = |allowed: &str| VehicleError::Traffic {
             what: what.to_string(),

@@ -10,7 +10,7 @@
 //!   field scaled by √φ(n0) (fields/road.rs), so a rougher class loads every crossing more
 //!   and the mean damage at the horizon must rise from class "good" to "average" to "poor".
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

@@ -24,9 +24,9 @@
 //!   are on the deck in the open and restricted stretches; the closed stretch is solved wind
 //!   only; the stress stream is continuous in time.
 
-mod common;
+use crate::common;
 
-use common::repo;
+use crate::common::repo;
 use stormlife::aero::WindSide;
 use stormlife::dynamics::{RoadTrack, StressSink};
 use stormlife::fields::hurricane::Passage;

@@ -9,7 +9,7 @@
 //! fixed run's first k·1000 (streams depend on the index only), its P_f must be their mean,
 //! 1 and 2 threads must give identical files, and `--shard` must be refused (exit 2).
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

@@ -11,7 +11,7 @@
 //! deflection (Σ_{j>20} j⁻⁴ over Σ j⁻⁴), Newmark's phase error on mode 1 over the crossing is
 //! 2π·(L/V)/T₁·(ω₁Δt)²/12 < 1e-6, and sampling the maximum at T₁/8000 loses < 1e-6.
 
-mod common;
+use crate::common;
 
 use std::f64::consts::PI;
 use stormlife::dynamics::oracle::{fryba_amplification, simply_supported_deck};

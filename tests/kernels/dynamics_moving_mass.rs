@@ -12,7 +12,7 @@
 //! steps (error ≪ Δt/20 per crossing): 1e-5 relative, above Newmark's (ω′Δt)²/12 = 8e-7.
 //! The mean over 21 periods is the static deflection within 2 % (an incomplete last cycle).
 
-mod common;
+use crate::common;
 
 use std::f64::consts::PI;
 use stormlife::dynamics::oracle::simply_supported_deck;

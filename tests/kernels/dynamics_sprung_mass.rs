@@ -14,7 +14,7 @@
 //! displacement errors below 5e-4 of their peaks, the size of the period error (ω₁Δt)²/12
 //! accumulated over the crossing.
 
-mod common;
+use crate::common;
 
 use stormlife::dynamics::oracle::{SprungMassCase, simply_supported_deck, sprung_mass_rk4};
 use stormlife::dynamics::{RoadTrack, SolverOptions};

@@ -9,7 +9,7 @@
 //! P_f (a 4-s.e. band fails by chance with probability 6e-5 per comparison), and the two
 //! estimators within 4 standard errors of their difference.
 
-mod common;
+use crate::common;
 
 use stormlife::lifecycle::normal;
 use stormlife::pipeline::{self, RunOptions, Silent};

@@ -2,7 +2,7 @@
 //! the same seed gives bit-identical Parquet for 1, 2 and 8 threads. 5000 realisations span
 //! three blocks of 2048, so block boundaries are crossed too.
 
-mod common;
+use crate::common;
 
 #[test]
 fn measured_spectrum_identical_for_1_2_8_threads() {

@@ -11,7 +11,7 @@
 //!    within 2 % (the window holds ~20 crossings: the dynamic tyre forces, ±10 % of static on a
 //!    smooth road, average to well under that).
 
-mod common;
+use crate::common;
 
 use stormlife::dynamics::oracle::{simply_supported_deck, synthetic_cable_stayed_deck};
 use stormlife::dynamics::{

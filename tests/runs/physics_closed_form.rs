@@ -14,7 +14,7 @@
 //! * The series system: P(system) = 1 − Π(1 − p_d) given the path; scenarios without storms or
 //!   corrosion coincide exactly.
 
-mod common;
+use crate::common;
 
 use stormlife::Result;
 use stormlife::fatigue::sn::SnCurve;

@@ -2,7 +2,7 @@
 //! README documents, its rows are one per realisation / per realisation and year / per
 //! estimator and year, and its file metadata carries the schema version, seed and study.
 
-mod common;
+use crate::common;
 
 use arrow_array::cast::AsArray;
 use arrow_array::types::{Float64Type, UInt16Type, UInt64Type};

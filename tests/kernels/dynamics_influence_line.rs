@@ -14,7 +14,7 @@
 //! The 5-term series itself differs from the exact line by at most
 //! W·(2L/π²)·Σ_{odd j > 5} j⁻²·1e-6 (its apex error); that bound is asserted too.
 
-mod common;
+use crate::common;
 
 use std::f64::consts::PI;
 use stormlife::dynamics::oracle::{midspan_stress_influence, simply_supported_deck};

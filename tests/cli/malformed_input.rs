@@ -3,7 +3,7 @@
 //! no backtrace, no partial output. One case per kind of bad input; a failure while running (an
 //! unwritable output folder) exits with status 1.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

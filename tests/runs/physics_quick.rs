@@ -1,7 +1,7 @@
 //! The quick physics study end to end through the command line (issue #6): the everyday damage
 //! library on the bridge, storms solved in time, corrosion, four scenarios, every output file.
 //!
-//! * Determinism: 1 and 2 threads give bit-identical files (every file, the library included),
+//! * Determinism: 1, 2 and 8 threads give bit-identical files (every file, the library included),
 //!   and so does a run whose library is read from the cache the first run wrote.
 //! * Common random numbers make the scenarios ordered path by path, so their conditional
 //!   P_f(t) must be ordered at every year: storms only add cycles (D ≥ 0 per storm) and
@@ -16,7 +16,7 @@
 //!   increments (`events.damage_increment`, computed storm by storm on another code path).
 //! * The plots are written, identical for 1 and 2 threads, and name every scenario and detail.
 
-mod common;
+use crate::common;
 
 use arrow_array::cast::AsArray;
 use arrow_array::types::{Float64Type, UInt16Type};
@@ -98,11 +98,14 @@ fn string_column(batch: &RecordBatch, name: &str) -> Vec<String> {
 fn quick_physics_study_end_to_end() {
     let base = common::scratch("physics_quick");
     let (a, b, c) = (base.join("t1"), base.join("t2"), base.join("cached"));
+    let d = base.join("t8");
     let cache = base.join("cache");
-    // 1 thread, library simulated and cached; 2 threads without a cache; 2 threads from it.
+    // 1 thread, library simulated and cached; 2 and 8 threads without a cache (the library
+    // too is simulated with every thread count); 2 threads from the cache.
     let first = run(&a, "1", Some(&cache));
     assert!(first.contains("library cached in"), "{first}");
     run(&b, "2", None);
+    run(&d, "8", None);
     let third = run(&c, "2", Some(&cache));
     assert!(third.contains("simulations read from"), "{third}");
     for f in FILES.iter().chain(&PLOTS) {
@@ -110,6 +113,10 @@ fn quick_physics_study_end_to_end() {
         assert!(
             x == std::fs::read(b.join(f)).unwrap(),
             "{f} differs between 1 and 2 threads"
+        );
+        assert!(
+            x == std::fs::read(d.join(f)).unwrap(),
+            "{f} differs between 1 and 8 threads"
         );
         assert!(
             x == std::fs::read(c.join(f)).unwrap(),

@@ -9,7 +9,7 @@
 //! results are assembled by one function from blocks whose sums are stored bit for bit, whatever
 //! process, thread count, shard or restart computed them.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::Output;

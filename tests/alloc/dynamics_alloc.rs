@@ -5,8 +5,7 @@
 //! wind (modal input, self-excited terms mode by mode, Baker wind on the truck) run for two
 //! durations, and the wind-only passage run for two durations. The counts must be equal.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use crate::allocations;
 use stormlife::aero::{
     Coupling, FlutterDerivatives, SectionCoefficients, VehicleAeroCurves, WindSide,
 };
@@ -16,22 +15,6 @@ use stormlife::dynamics::{
     VehicleRun, WindInput, solve_passage,
 };
 use stormlife::vehicles::{Builtin, Direction};
-
-struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
 
 #[test]
 fn solver_loops_allocate_nothing() {
@@ -87,9 +70,9 @@ fn solver_loops_allocate_nothing() {
             SolverOptions::default(),
         )
         .unwrap();
-        let before = ALLOCATIONS.load(Ordering::Relaxed);
+        let before = allocations();
         let report = solver.run(&mut NoSink, |_| {}).unwrap();
-        (ALLOCATIONS.load(Ordering::Relaxed) - before, report.steps)
+        (allocations() - before, report.steps)
     };
     let (a, sa) = count(0.2);
     let (b, sb) = count(1.4);
@@ -99,7 +82,7 @@ fn solver_loops_allocate_nothing() {
         "coupled: {a} allocations for {sa} steps, {b} for {sb}"
     );
     let passage = |duration: f64| {
-        let before = ALLOCATIONS.load(Ordering::Relaxed);
+        let before = allocations();
         let report = solve_passage(
             &deck,
             &aero,
@@ -110,7 +93,7 @@ fn solver_loops_allocate_nothing() {
             &mut NoSink,
         )
         .unwrap();
-        (ALLOCATIONS.load(Ordering::Relaxed) - before, report.steps)
+        (allocations() - before, report.steps)
     };
     let (a, sa) = passage(0.2);
     let (b, sb) = passage(1.4);

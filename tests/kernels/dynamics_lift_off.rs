@@ -14,7 +14,7 @@
 //! (t_ramp = 1 mm / 20 m/s = 0.05 ms plus one step); the displacement error over the flight
 //! is then ≤ g·t_f·(0.2 ms) ≈ 2e-4 m; landing within 3 steps of the analytic time.
 
-mod common;
+use crate::common;
 
 use stormlife::dynamics::oracle::{quarter_car_free_flight, simply_supported_deck};
 use stormlife::dynamics::{RoadTrack, SolverOptions};

@@ -3,7 +3,7 @@
 //! 9: 0.5 cycles (residue as half cycles). Also: Miner damage printed for a curve equals
 //! Σ n S³/A computed by hand, and CSV and Parquet outputs hold the same cycles.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeMap;
 

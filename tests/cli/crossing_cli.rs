@@ -16,9 +16,7 @@
 //! * Bad input exits 2 naming the flag or key; an aeroelastic instability exits 1 with the
 //!   critical speed named and no NaN.
 
-mod common;
-
-use common::{f64_column, read_parquet, repo, scratch, stderr, stdout, stormlife};
+use crate::common::{f64_column, read_parquet, repo, scratch, stderr, stdout, stormlife};
 use stormlife::aero::WindSide;
 use stormlife::dynamics::{SolveReport, SolverOptions, StressSink};
 use stormlife::fatigue::miner;

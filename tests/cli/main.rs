@@ -1,0 +1,14 @@
+//! The command line as a user runs it: every subcommand's files and messages, bad input (exit
+//! status 2 naming the key), the output schemas and the shipped companion studies.
+
+#[path = "../common/mod.rs"]
+mod common;
+
+mod cli_fields;
+mod cli_rainflow;
+mod companion_studies;
+mod crossing_cli;
+mod crossing_scene;
+mod malformed_input;
+mod malformed_physics;
+mod output_schema;
