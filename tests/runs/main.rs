@@ -6,6 +6,7 @@ mod common;
 
 mod physics_closed_form;
 mod physics_quick;
+mod physics_shards;
 mod shards_resume_merge;
 mod stop_rule;
 mod thread_count_determinism;
