@@ -10,6 +10,7 @@ pub mod estimators;
 pub mod loads;
 pub mod normal;
 pub mod path;
+pub mod system;
 
 pub use self::estimators::{ConditionalModel, Estimates, EstimatorSums};
 pub use self::loads::{AnnualLoad, TruckSpectra};

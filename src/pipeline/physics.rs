@@ -21,7 +21,7 @@
 //! `no_corrosion` (no section loss, no category migration); `no_hurricanes_no_corrosion`.
 //! Details are judged separately and as a series system (the first detail to fail): given the
 //! load path their resistances are independent, so the system's conditional failure probability
-//! is 1 − Πᵢ(1 − pᵢ).
+//! is 1 − Πᵢ(1 − pᵢ), evaluated in log space (`lifecycle::system::series_pf`).
 
 use super::library::Library;
 use super::runner::{RealisationModel, StopRule, Table};
@@ -33,6 +33,7 @@ use crate::fatigue::spectrum::{ScaledDamage, Spectrum};
 use crate::fields::hurricane::{Passage, TrafficThresholds};
 use crate::lifecycle::loads::AnnualLoad;
 use crate::lifecycle::path::{cumulative_damage, fatigue_life_y};
+use crate::lifecycle::system::series_pf;
 use crate::lifecycle::{Ageing, ConditionalModel, EstimatorSums, YearState};
 use crate::random::{Purpose, Seeds, StreamRng};
 use crate::sampler::hazard::{HazardModel, StormEvent};
@@ -565,9 +566,10 @@ impl<'a> PhysicsModel<'a> {
                 );
                 sd.push(path);
             }
-            // The series system: failure of any detail.
+            // The series system: failure of any detail (in log space, so that details of
+            // P_f below 1e-16 still count).
             let system: Vec<f64> = (0..years)
-                .map(|y| 1.0 - sp.iter().map(|p| 1.0 - p[y]).product::<f64>())
+                .map(|y| series_pf(sp.iter().map(|p| p[y])))
                 .collect();
             sp.push(system);
             let first = sl
