@@ -77,6 +77,15 @@ def main(dirs):
             rel = frames["reliability.parquet"]
             if not rel["pf"].is_between(0.0, 1.0).all():
                 fail(f"{d}: P_f outside [0, 1]")
+            if "pf_upper_95" not in rel.columns:
+                fail(f"{d}: reliability.parquet lacks pf_upper_95")
+            upper = rel["pf_upper_95"]
+            conditional = rel["estimator"] == "conditional"
+            if not (upper.is_null() == conditional).all():
+                fail(f"{d}: pf_upper_95 must be null exactly for the conditional estimator")
+            ind = rel.filter(~conditional)
+            if not ((ind["pf_upper_95"] >= ind["pf"]) & (ind["pf_upper_95"] <= 1.0)).all():
+                fail(f"{d}: pf_upper_95 outside [pf, 1] for the indicator estimator")
             keys = ["scenario", "detail", "estimator"] if "detail" in rel.columns else ["scenario", "estimator"]
             per = rel.group_by(*keys).agg(pl.len().alias("n"))
             if per["n"].n_unique() != 1:

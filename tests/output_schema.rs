@@ -4,6 +4,7 @@
 
 mod common;
 
+use arrow_array::Array;
 use arrow_array::cast::AsArray;
 use arrow_array::types::{Float64Type, UInt16Type, UInt64Type};
 
@@ -105,6 +106,7 @@ fn run_outputs_read_back() {
             "year",
             "pf",
             "pf_se",
+            "pf_upper_95",
             "beta",
             "beta_se",
             "realisations"
@@ -119,6 +121,20 @@ fn run_outputs_read_back() {
         let v = &pf.values()[e * 100..(e + 1) * 100];
         assert!(v.windows(2).all(|w| w[1] >= w[0]), "estimator {e}");
     }
+    // The Clopper-Pearson upper bound: null for the conditional rows (the first 100), at or
+    // above P_f and at most 1 for the indicator rows.
+    let upper = batch
+        .column_by_name("pf_upper_95")
+        .unwrap()
+        .as_primitive::<Float64Type>();
+    assert_eq!(upper.null_count(), 100);
+    for i in 100..200 {
+        assert!(upper.is_valid(i), "row {i}");
+        assert!(
+            upper.value(i) >= pf.value(i) && upper.value(i) <= 1.0,
+            "row {i}"
+        );
+    }
 
     let file = std::fs::File::open(&rel).unwrap();
     let meta = parquet::file::reader::SerializedFileReader::new(file).unwrap();
@@ -130,7 +146,7 @@ fn run_outputs_read_back() {
         .unwrap()
         .clone();
     let get = |k: &str| kv.iter().find(|e| e.key == k).and_then(|e| e.value.clone());
-    assert_eq!(get("stormlife.schema_version").as_deref(), Some("2"));
+    assert_eq!(get("stormlife.schema_version").as_deref(), Some("3"));
     assert_eq!(get("stormlife.seed").as_deref(), Some("5"));
     assert!(get("stormlife.study").unwrap().contains("[spectrum]"));
 }

@@ -330,11 +330,14 @@ pub fn print_results(summary: &RunSummary) {
         beta(&c)
     );
     println!(
-        "  P_f({} y) indicator   {:.4e} ± {:.1e}  ({})",
+        "  P_f({} y) indicator   {}",
         summary.years,
-        i.pf,
-        i.pf_se,
-        beta(&i)
+        indicator_text(
+            &i,
+            summary.sums().failures[last],
+            summary.realisations,
+            beta(&i)
+        )
     );
     if summary.scenarios.len() > 1 {
         println!(
@@ -371,5 +374,48 @@ pub fn print_results(summary: &RunSummary) {
     );
     for f in &summary.files {
         println!("  wrote {}", f.display());
+    }
+}
+
+/// The indicator estimate as printed: `P̂ ± s.e. (β)`, or, with no failure (where that would read
+/// `0 ± 0`), the exact 95 % upper bound of P_f from the count (Clopper–Pearson).
+fn indicator_text(
+    e: &stormlife::lifecycle::Estimates,
+    failures: u64,
+    realisations: u64,
+    beta: String,
+) -> String {
+    match e.pf_upper_95 {
+        Some(upper) if failures == 0 => {
+            format!("P_f < {upper:.4e} (95 % upper bound, 0 of {realisations} failed)")
+        }
+        _ => format!("{:.4e} ± {:.1e}  ({beta})", e.pf, e.pf_se),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use stormlife::lifecycle::EstimatorSums;
+
+    /// No failure in 1000: the bound 1 − 0.05^(1/1000) = 2.9912e-3 instead of `0 ± 0`; one
+    /// failure keeps the estimate and its standard error.
+    #[test]
+    fn zero_failures_print_the_upper_bound() {
+        let mut sums = EstimatorSums::new(1);
+        for k in 0..1000 {
+            sums.add(&[0.0], std::iter::once(k == 7));
+        }
+        let one = sums.indicator(0);
+        assert_eq!(
+            indicator_text(&one, 1, 1000, "β".into()),
+            "1.0000e-3 ± 1.0e-3  (β)"
+        );
+        sums.failures[0] = 0;
+        let none = sums.indicator(0);
+        assert_eq!(
+            indicator_text(&none, 0, 1000, "β".into()),
+            "P_f < 2.9912e-3 (95 % upper bound, 0 of 1000 failed)"
+        );
     }
 }

@@ -1,7 +1,8 @@
 //! Failure-probability estimators over realisations (METHOD.md §8, §10).
 //!
 //! **Indicator** (crude Monte Carlo): P̂_f(t) = (1/n) Σᵢ 1[Dᵢ(t) ≥ Δᵢ], standard error
-//! √(P̂(1 − P̂)/n).
+//! √(P̂(1 − P̂)/n), and the exact one-sided 95 % upper confidence bound of P_f from the count of
+//! failures (Clopper & Pearson 1934), which stays honest when no realisation has failed.
 //!
 //! **Conditional** (conditional expectation / "analytical integration given the load path",
 //! Ayyub & Chia 1992; Melchers & Beck 2018 §5.6): given a realisation's load path, Δ, ε_A and e are
@@ -105,6 +106,37 @@ pub struct Estimates {
     pub pf: f64,
     pub pf_se: f64,
     pub beta: Option<(f64, f64)>,
+    /// The exact one-sided 95 % upper confidence bound of P_f (Clopper–Pearson), for the
+    /// indicator estimator. None for the conditional estimator: its pᵢ are continuous in
+    /// [0, 1], not counts, and no exact distribution-free bound of their mean is assumed here
+    /// (a normal-theory P̂ + 1.645 s.e. would be neither exact nor meaningful in the far tail,
+    /// where the pᵢ are heavily skewed). None too without realisations.
+    pub pf_upper_95: Option<f64>,
+}
+
+/// Confidence level of [`Estimates::pf_upper_95`].
+pub const UPPER_BOUND_CONFIDENCE: f64 = 0.95;
+
+/// Exact one-sided upper confidence bound of a binomial probability from `failures` out of `n`
+/// trials (Clopper & Pearson 1934): the p at which P[X ≤ k | n, p] = 1 − `confidence`, i.e. the
+/// `confidence` quantile of Beta(k + 1, n − k) by the identity between binomial tails and the
+/// incomplete beta function (e.g. Brown, Cai & DasGupta 2001, Statist. Sci. 16). For k = 0 it is
+/// 1 − (1 − confidence)^(1/n) ≈ 3/n at 95 % (the "rule of three"), evaluated as
+/// −expm1(ln(1 − confidence)/n); for k = n it is 1. None when n = 0.
+pub fn clopper_pearson_upper(failures: u64, n: u64, confidence: f64) -> Option<f64> {
+    if n == 0 {
+        return None;
+    }
+    let k = failures.min(n);
+    Some(if k == n {
+        1.0
+    } else if k == 0 {
+        -((1.0 - confidence).ln() / n as f64).exp_m1()
+    } else {
+        // statrs' inverse of the regularised incomplete beta function (AS 109, Newton on I_x):
+        // ~1e-11 relative against mpmath for n ≤ 1000, ~2e-7 at n = 1e6 (tested below).
+        statrs::function::beta::inv_beta_reg((k + 1) as f64, (n - k) as f64, confidence)
+    })
 }
 
 impl EstimatorSums {
@@ -152,6 +184,7 @@ impl EstimatorSums {
             pf: mean,
             pf_se: se,
             beta: normal::beta_with_se(mean, se),
+            pf_upper_95: None,
         }
     }
 
@@ -163,6 +196,11 @@ impl EstimatorSums {
             pf: p,
             pf_se: se,
             beta: normal::beta_with_se(p, se),
+            pf_upper_95: clopper_pearson_upper(
+                self.failures[year_index],
+                self.realisations,
+                UPPER_BOUND_CONFIDENCE,
+            ),
         }
     }
 }
@@ -171,6 +209,52 @@ impl EstimatorSums {
 mod tests {
     use super::*;
     use crate::sampler::resistance::LogNormalParams;
+
+    /// Clopper–Pearson 95 % upper bounds against the Beta(k + 1, n − k) 0.95 quantile computed
+    /// with mpmath 1.4.1 (50 digits: root of betainc(k + 1, n − k, 0, x, regularized) = 0.95),
+    /// which scipy 1.17.1 `beta.ppf(0.95, k + 1, n - k)` reproduces to ≤ 1e-15 relative.
+    /// k = 0 is the closed form, to rounding (1e-14; measured ≤ 4.5e-16). k > 0 goes through
+    /// statrs' inverse incomplete beta, measured ≤ 7.9e-12 relative for n ≤ 1000 (held to
+    /// 1e-10) and 2.3e-7 at n = 1e6 (held to 1e-6; its ln Γ(n) differences lose digits as n
+    /// grows). A bound is printed to 5 significant digits, so both are accepted.
+    #[test]
+    fn clopper_pearson_table() {
+        let table = [
+            (0, 1, 0.95, 1e-14),
+            (0, 100, 0.029_513_049_607_039_935, 1e-14),
+            (0, 1000, 0.002_991_249_545_095_296_2, 1e-14),
+            (0, 100_000, 2.995_687_401_942_795_8e-5, 1e-14),
+            (1, 100, 0.046_559_811_453_538_946, 1e-10),
+            (3, 20, 0.343_663_804_314_281_83, 1e-10),
+            (5, 1000, 0.010_484_076_911_415_654, 1e-10),
+            (50, 100, 0.586_378_285_369_088_24, 1e-10),
+            (10, 1_000_000, 1.696_216_018_838_093e-5, 1e-6),
+        ];
+        for (k, n, exact, tol) in table {
+            let got = clopper_pearson_upper(k, n, 0.95).unwrap();
+            assert!(
+                (got / exact - 1.0).abs() < tol,
+                "k = {k}, n = {n}: {got} vs {exact}"
+            );
+        }
+        assert_eq!(clopper_pearson_upper(7, 7, 0.95), Some(1.0));
+        assert_eq!(clopper_pearson_upper(0, 0, 0.95), None);
+    }
+
+    /// The indicator estimator carries the bound from the counts, the conditional none; with
+    /// no failure in 1000 the printed P_f is 0 and the bound 1 − 0.05^(1/1000) (above).
+    #[test]
+    fn indicator_reports_upper_bound() {
+        let mut sums = EstimatorSums::new(1);
+        for _ in 0..1000 {
+            sums.add(&[1e-9], std::iter::once(false));
+        }
+        let i = sums.indicator(0);
+        assert_eq!((i.pf, i.pf_se, i.beta), (0.0, 0.0, None));
+        let upper = i.pf_upper_95.unwrap();
+        assert!((upper / 0.002_991_249_545_095_296_2 - 1.0).abs() < 1e-14);
+        assert_eq!(sums.conditional(0).pf_upper_95, None);
+    }
 
     /// With a single slope m, the quadrature over e must reproduce the closed form
     /// (12 Gauss–Hermite nodes on a smooth integrand: agreement to 1e-6 absolute).

@@ -158,6 +158,13 @@ pub fn reliability_schema() -> SchemaRef {
         f64_col("pf", "1", false, "failure probability P_f(t)"),
         f64_col("pf_se", "1", false, "standard error of P_f(t)"),
         f64_col(
+            "pf_upper_95",
+            "1",
+            true,
+            "exact one-sided 95 % upper bound of P_f(t) from the failure count \
+             (Clopper-Pearson), indicator estimator; null for the conditional estimator",
+        ),
+        f64_col(
             "beta",
             "1",
             true,
@@ -242,7 +249,8 @@ pub(super) fn reliability_batch(
     let mut detail = StringBuilder::new();
     let mut estimator = StringBuilder::new();
     let mut year = UInt16Builder::new();
-    let (mut pf, mut pf_se, mut beta, mut beta_se) = (
+    let (mut pf, mut pf_se, mut pf_upper, mut beta, mut beta_se) = (
+        Float64Builder::new(),
         Float64Builder::new(),
         Float64Builder::new(),
         Float64Builder::new(),
@@ -266,6 +274,8 @@ pub(super) fn reliability_batch(
                 year.append_value(y as u16 + 1);
                 pf.append_value(e.pf);
                 pf_se.append_value(e.pf_se);
+                // From the merged counts of every block (never combined per shard).
+                pf_upper.append_option(e.pf_upper_95);
                 beta.append_option(e.beta.map(|b| b.0));
                 beta_se.append_option(e.beta.map(|b| b.1));
                 n.append_value(sums.realisations);
@@ -281,6 +291,7 @@ pub(super) fn reliability_batch(
             Arc::new(year.finish()),
             Arc::new(pf.finish()),
             Arc::new(pf_se.finish()),
+            Arc::new(pf_upper.finish()),
             Arc::new(beta.finish()),
             Arc::new(beta_se.finish()),
             Arc::new(n.finish()),
