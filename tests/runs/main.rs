@@ -4,6 +4,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod pf_system;
 mod physics_closed_form;
 mod physics_quick;
 mod physics_shards;
