@@ -4,8 +4,9 @@
 
 use crate::{
     aero::AeroError, dynamics::DynamicsError, fatigue::rainflow::RainflowError, fields::FieldError,
-    input::DataError, output::OutputError, pipeline::RunFolderError, structure::StructureError,
-    study::StudyError, vehicles::VehicleError,
+    input::DataError, output::OutputError, pipeline::RunFolderError,
+    sampler::hurdat2::Hurdat2Error, structure::StructureError, study::StudyError,
+    vehicles::VehicleError,
 };
 
 #[derive(Debug, thiserror::Error)]
@@ -20,6 +21,10 @@ pub enum Error {
     /// user's study or flags, so this is bad input.
     #[error(transparent)]
     Field(#[from] FieldError),
+    /// A HURDAT2 hurricane record that cannot be parsed (exit status 2), or a shipped copy that
+    /// cannot be decompressed (exit status 1).
+    #[error(transparent)]
+    Hurdat2(#[from] Hurdat2Error),
     /// A bad command-line value that clap could not check by itself.
     #[error("{0}")]
     Usage(String),
@@ -71,6 +76,7 @@ impl Error {
             Self::Structure(e) => e.is_bad_input(),
             Self::Dynamics(e) => e.is_bad_input(),
             Self::RunFolder(e) => e.is_bad_input(),
+            Self::Hurdat2(e) => e.is_bad_input(),
             Self::Study(_)
             | Self::Data(_)
             | Self::Usage(_)

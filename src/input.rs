@@ -1,4 +1,5 @@
-//! Reading measured data: one numeric column from a CSV or Parquet file.
+//! Reading measured data: one numeric column from a CSV or Parquet file; a HURDAT2 hurricane
+//! record given by path ([`read_hurdat2`]).
 //!
 //! CSV files have a header row; the column is chosen by name. Parquet columns may be any
 //! floating-point or integer type. Every value must be a finite number: an empty cell, text,
@@ -48,6 +49,66 @@ pub enum DataError {
     Empty { path: PathBuf, column: String },
     #[error("{path}: unknown file type; use .csv or .parquet")]
     UnknownFormat { path: PathBuf },
+    #[error("{path}: not a regular file")]
+    NotAFile { path: PathBuf },
+    #[error("{path}: {bytes} bytes is more than the {limit} bytes allowed for this file")]
+    TooLarge {
+        path: PathBuf,
+        bytes: u64,
+        limit: u64,
+    },
+    #[error("{path}: {source}")]
+    Hurdat2 {
+        path: PathBuf,
+        #[source]
+        source: crate::sampler::hurdat2::Hurdat2Error,
+    },
+}
+
+/// Largest HURDAT2 file read (bytes): 64 MiB, nine times the 1851–2025 Atlantic file.
+pub const MAX_HURDAT2_BYTES: u64 = 64 << 20;
+
+/// Read and parse a HURDAT2-format file (a regular file, at most [`MAX_HURDAT2_BYTES`], ASCII
+/// or UTF-8 text); every error names the path.
+pub fn read_hurdat2(path: &Path) -> Result<Vec<crate::sampler::hurdat2::Storm>, DataError> {
+    use std::io::Read as _;
+    let unreadable = |source| DataError::Unreadable {
+        path: path.to_path_buf(),
+        source,
+    };
+    let meta = std::fs::metadata(path).map_err(unreadable)?;
+    if !meta.is_file() {
+        return Err(DataError::NotAFile {
+            path: path.to_path_buf(),
+        });
+    }
+    let too_large = |bytes| DataError::TooLarge {
+        path: path.to_path_buf(),
+        bytes,
+        limit: MAX_HURDAT2_BYTES,
+    };
+    if meta.len() > MAX_HURDAT2_BYTES {
+        return Err(too_large(meta.len()));
+    }
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    std::fs::File::open(path)
+        .and_then(|f| f.take(MAX_HURDAT2_BYTES + 1).read_to_end(&mut bytes))
+        .map_err(unreadable)?;
+    if bytes.len() as u64 > MAX_HURDAT2_BYTES {
+        return Err(too_large(bytes.len() as u64));
+    }
+    let text = String::from_utf8(bytes).map_err(|e| DataError::Malformed {
+        path: path.to_path_buf(),
+        format: "HURDAT2",
+        reason: format!(
+            "not text: invalid UTF-8 at byte {}",
+            e.utf8_error().valid_up_to()
+        ),
+    })?;
+    crate::sampler::hurdat2::parse(&text).map_err(|source| DataError::Hurdat2 {
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 /// File formats recognised by extension.
@@ -244,6 +305,29 @@ mod tests {
         let p = dir.join(name);
         std::fs::write(&p, text).unwrap();
         p
+    }
+
+    // A HURDAT2 file by path: a good two-line storm reads; a directory, a missing file and a
+    // bad latitude are errors naming the path (and the line for the latitude).
+    #[test]
+    fn hurdat2_by_path_names_the_path() {
+        let fix = "20210826, 1200,  , TD, 16.5N,  78.9W,  30, 1006,    0,    0,    0,    0,    0,    0,    0,    0,    0,    0,    0,    0,   60";
+        let good = temp("good.hurdat2", &format!("AL092021, IDA, 1,\n{fix}\n"));
+        let storms = read_hurdat2(&good).unwrap();
+        assert_eq!(storms[0].records[0].lat_deg, 16.5);
+        let bad = temp(
+            "bad.hurdat2",
+            &format!("AL092021, IDA, 1,\n{}", fix.replace("16.5N", "16.5")),
+        );
+        let e = read_hurdat2(&bad).unwrap_err();
+        assert!(matches!(e, DataError::Hurdat2 { .. }), "{e:?}");
+        let shown = e.to_string();
+        assert!(shown.contains("bad.hurdat2: line 2: latitude"), "{shown}");
+        let dir = good.parent().unwrap();
+        assert!(matches!(read_hurdat2(dir), Err(DataError::NotAFile { .. })));
+        let missing = dir.join("missing.hurdat2");
+        let e = read_hurdat2(&missing).unwrap_err();
+        assert!(e.to_string().contains("missing.hurdat2"), "{e}");
     }
 
     #[test]

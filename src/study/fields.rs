@@ -186,6 +186,16 @@ pub struct RawHurricanes {
     pub restrict_mps: f64,
     #[serde(default = "default_close")]
     pub close_mps: f64,
+    /// Site hazard from the historical record (`stormlife hazard`): a HURDAT2-format file,
+    /// relative to the study's folder; default the NHC copy the crate ships.
+    #[serde(default)]
+    pub record: Option<std::path::PathBuf>,
+    /// Radius of the circular subregion around the site (km); default 250.
+    #[serde(default)]
+    pub record_radius_km: Option<f64>,
+    /// Seasons `[first, last]` of the record statistics; default `[1900, 2025]`.
+    #[serde(default)]
+    pub record_period: Option<[i32; 2]>,
 }
 
 fn default_landfalls() -> f64 {
@@ -368,6 +378,68 @@ pub struct HurricaneSettings {
     pub fluctuations: Fluctuations,
     pub passage_duration_s: f64,
     pub thresholds: TrafficThresholds,
+}
+
+/// The resolved site-hazard settings of `stormlife hazard` (`[site]` position, `[hurricanes]`
+/// `record`, `record_radius_km`, `record_period`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SiteRecordSettings {
+    /// HURDAT2-format file (resolved against the study's folder); `None` = the shipped copy.
+    pub record: Option<std::path::PathBuf>,
+    pub latitude_deg: f64,
+    /// Longitude (degrees, west negative).
+    pub longitude_deg: f64,
+    /// Radius of the circular subregion (m).
+    pub radius_m: f64,
+    /// Seasons (first, last), inclusive.
+    pub period: (i32, i32),
+}
+
+/// Largest circular-subregion radius (km): *assumed*, well past the 250 km of Vickery et al. (2000).
+pub const MAX_RECORD_RADIUS_KM: f64 = 2000.0;
+
+/// The site hazard's settings. `[hurricanes]` may be absent (all defaults); `[site]` must give
+/// `longitude_deg`.
+pub fn resolve_site_record(
+    raw: Option<&RawHurricanes>,
+    raw_site: &RawSite,
+    ctx: &Ctx,
+) -> Result<SiteRecordSettings, StudyError> {
+    use crate::sampler::site_hazard::{DEFAULT_PERIOD, DEFAULT_RADIUS_KM};
+    let site = resolve_site(raw_site, ctx)?;
+    let longitude_deg = raw_site.longitude_deg.ok_or_else(|| {
+        ctx.at("site")
+            .at("longitude_deg")
+            .inconsistent("the site hazard needs the site's longitude (degrees, west negative)")
+    })?;
+    let c = ctx.at("hurricanes");
+    let radius_km = raw
+        .and_then(|h| h.record_radius_km)
+        .unwrap_or(DEFAULT_RADIUS_KM);
+    if !(radius_km > 0.0 && radius_km <= MAX_RECORD_RADIUS_KM) {
+        return Err(c.at("record_radius_km").invalid(
+            radius_km,
+            format!("allowed range is > 0 to {MAX_RECORD_RADIUS_KM} km"),
+        ));
+    }
+    let [first, last] = raw
+        .and_then(|h| h.record_period)
+        .unwrap_or([DEFAULT_PERIOD.0, DEFAULT_PERIOD.1]);
+    if !(1851..=2100).contains(&first) || !(first..=2100).contains(&last) {
+        return Err(c.at("record_period").invalid(
+            format!("[{first}, {last}]"),
+            "[first, last] seasons with 1851 ≤ first ≤ last ≤ 2100 (and within the record)",
+        ));
+    }
+    Ok(SiteRecordSettings {
+        record: raw
+            .and_then(|h| h.record.as_deref())
+            .map(|p| ctx.data_path(p)),
+        latitude_deg: site.latitude_deg,
+        longitude_deg,
+        radius_m: radius_km * 1e3,
+        period: (first, last),
+    })
 }
 
 /// The resolved road settings.
@@ -792,6 +864,51 @@ mod tests {
         let h = resolve_hurricanes(raw.hurricanes.as_ref().unwrap(), &site, &ctx).unwrap();
         assert!((h.hazard.rate_per_year - 0.1295).abs() < 1e-3);
         resolve_road(raw.road.as_ref().unwrap(), &ctx).unwrap();
+    }
+
+    /// The site-hazard keys: defaults (shipped record, 250 km, 1900–2025) for the Luling study,
+    /// a relative `record` path taken from the study's folder, and bad values naming their key.
+    #[test]
+    fn site_record_keys_resolve_and_name_bad_values() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/luling.toml");
+        let (raw, _) = super::super::load_raw(&path).unwrap();
+        let ctx = Ctx::root(&path);
+        let s =
+            resolve_site_record(raw.hurricanes.as_ref(), raw.site.as_ref().unwrap(), &ctx).unwrap();
+        assert_eq!((s.latitude_deg, s.longitude_deg), (29.93, -90.37));
+        assert_eq!(
+            (s.record.as_deref(), s.radius_m, s.period),
+            (None, 250e3, (1900, 2025))
+        );
+        let site = "[site]\nlatitude_deg = 29.9\nlongitude_deg = -90.4\ndeck_height_m = 50.0\nbridge_axis_deg = 45.0\n";
+        let resolve = |extra: &str| {
+            let raw = parse(&format!("{HEAD}{site}[hurricanes]\n{extra}")).unwrap();
+            let ctx = Ctx::root(Path::new("dir/t.toml"));
+            resolve_site_record(raw.hurricanes.as_ref(), raw.site.as_ref().unwrap(), &ctx)
+        };
+        let s =
+            resolve("record = \"h.txt\"\nrecord_radius_km = 100.0\nrecord_period = [1950, 2000]\n")
+                .unwrap();
+        assert_eq!(s.record.as_deref(), Some(Path::new("dir/h.txt")));
+        assert_eq!((s.radius_m, s.period), (100e3, (1950, 2000)));
+        for (extra, key) in [
+            ("record_radius_km = 0.0\n", "hurricanes.record_radius_km"),
+            ("record_radius_km = -5.0\n", "hurricanes.record_radius_km"),
+            ("record_period = [2000, 1950]\n", "hurricanes.record_period"),
+            ("record_period = [1800, 1950]\n", "hurricanes.record_period"),
+        ] {
+            let msg = resolve(extra).unwrap_err().to_string();
+            assert!(msg.contains(key), "{msg} should name {key}");
+        }
+        let no_lon = parse(&format!(
+            "{HEAD}[site]\nlatitude_deg = 29.9\ndeck_height_m = 50.0\nbridge_axis_deg = 45.0\n"
+        ))
+        .unwrap();
+        let ctx = Ctx::root(Path::new("t.toml"));
+        let msg = resolve_site_record(None, no_lon.site.as_ref().unwrap(), &ctx)
+            .unwrap_err()
+            .to_string();
+        assert!(msg.contains("site.longitude_deg"), "{msg}");
     }
 
     /// Bad input names the key and the allowed range: negative speeds/thresholds, a spacing
