@@ -34,4 +34,14 @@ pub enum Command {
     Crossing(commands::crossing::Args),
     /// Merge the results of sharded runs.
     Merge(commands::merge::Args),
+    /// Site hurricane statistics from the historical record (HURDAT2); the return-period table
+    /// is not built yet.
+    ///
+    /// The storms whose track passes within [hurricanes] record_radius_km (default 250) of the
+    /// [site] in the seasons record_period (default 1900–2025), at closest approach, written to
+    /// DIR/storms.parquet, with the annual hurricane rate and its exact 95 % Poisson interval.
+    /// The record is [hurricanes] record (a HURDAT2-format file) or, by default, the NHC
+    /// 1851–2025 copy the program ships. The return-period table needs the engine's sampled
+    /// storms and is not built yet.
+    Hazard(commands::hazard::Args),
 }

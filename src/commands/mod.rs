@@ -2,6 +2,7 @@
 
 pub mod check;
 pub mod crossing;
+pub mod hazard;
 pub mod merge;
 pub mod modes;
 pub mod rainflow;
@@ -29,5 +30,6 @@ pub fn dispatch(cli: Cli) -> Result<()> {
         Command::Modes(args) => modes::execute(args, global),
         Command::Crossing(args) => crossing::execute(args, global),
         Command::Merge(args) => merge::execute(args, global),
+        Command::Hazard(args) => hazard::execute(args, global),
     }
 }
