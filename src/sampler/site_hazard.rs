@@ -507,6 +507,73 @@ mod tests {
         assert_eq!(count(200.0), LULING_200);
     }
 
+    /// Script: 56 storms, 12 hurricanes within 100 km; 112, 28 within 200 km. The storm nearest
+    /// a circle is 0.8 km from it (AL011943 at 199.19 km), far beyond what the two methods'
+    /// differences (< 1 m) could move.
     const LULING_100: (usize, usize) = (56, 12);
     const LULING_200: (usize, usize) = (112, 28);
+
+    // Closest approaches to Luling of three storms that hit SE Louisiana, against the script's
+    // dense sampling (36-s steps: along-track offset ≤ 108 m, so distance within
+    // 108²/(2·22 km) < 1 m; time within one step, 36 s): distance (km), time (UTC, h m s), wind
+    // (kt, the script's time within a step moves it < 0.05 kt). Sides read off
+    // the tracks: Katrina passed east moving north (site left), Ida and Betsy passed west and
+    // south-west moving north-west (site right).
+    #[test]
+    fn luling_closest_approaches_of_katrina_ida_betsy() {
+        let storms = shipped().unwrap();
+        let at = |id: &str| {
+            let s = storms.iter().find(|s| s.id == id).unwrap();
+            closest_approach(s, 29.93, -90.37, AMBIENT_PRESSURE_HPA).unwrap()
+        };
+        let utc = |year, month, day, (h, m, s): (u8, u8, i64)| {
+            let t = DateTime {
+                year,
+                month,
+                day,
+                hour: h,
+                minute: m,
+            };
+            t.epoch_s() + s
+        };
+        let cases = [
+            (
+                "AL122005",
+                74.201,
+                utc(2005, 8, 29, (13, 42, 0)),
+                106.91,
+                Side::Left,
+            ),
+            (
+                "AL092021",
+                22.321,
+                utc(2021, 8, 29, (23, 51, 0)),
+                105.50,
+                Side::Right,
+            ),
+            (
+                "AL031965",
+                40.809,
+                utc(1965, 9, 10, (6, 29, 24)),
+                92.55,
+                Side::Right,
+            ),
+        ];
+        for (id, km, time_s, kt, side) in cases {
+            let p = at(id);
+            assert!(
+                (p.distance_m / 1e3 - km).abs() < 2e-3,
+                "{id}: {}",
+                p.distance_m
+            );
+            assert!(
+                (p.time_s - time_s).abs() <= 36,
+                "{id}: {}",
+                p.time_s - time_s
+            );
+            assert!((p.max_wind_kt.unwrap() - kt).abs() < 0.05, "{id}");
+            assert_eq!(p.side, Some(side), "{id}");
+            assert!(p.is_hurricane());
+        }
+    }
 }
