@@ -477,8 +477,8 @@ mod tests {
     }
 
     // Garwood's interval in closed form for n = 0 (upper −ln(α/2)) and n = 1 (lower −ln(1−α/2)),
-    // and the table value for n = 10 at 95 %: 4.7954–18.3904 (e.g. Ulm 1990, Am. J. Epidemiol.
-    // 131, 373). statrs inverts the chi-square CDF numerically: 1e-6 relative.
+    // the table value for n = 10 at 95 %: 4.7954–18.3904 (e.g. Ulm 1990, Am. J. Epidemiol.
+    // 131, 373), and n = 35 against its defining Poisson sums. statrs inverts the chi-square CDF numerically: 1e-6 relative.
     #[test]
     fn poisson_interval_garwood() {
         let z = poisson_rate(0, 1.0, 0.95);
@@ -490,6 +490,12 @@ mod tests {
         assert!((ten.lower_per_year * 2.0 - 4.7954).abs() < 1e-3);
         assert!((ten.upper_per_year * 2.0 - 18.3904).abs() < 1e-3);
         assert_eq!(ten.rate_per_year, 5.0);
+        // Luling's 35 hurricanes in 126 seasons: the bounds solve P(X ≤ 35; μ_U) = 0.025 and
+        // P(X ≥ 35; μ_L) = 0.025 (Poisson sums bisected in a Python one-off): μ_L = 24.37878,
+        // μ_U = 48.67653.
+        let luling = poisson_rate(35, 126.0, 0.95);
+        assert!((luling.lower_per_year * 126.0 - 24.37878).abs() < 1e-3);
+        assert!((luling.upper_per_year * 126.0 - 48.67653).abs() < 1e-3);
     }
 
     // Luling, LA (studies/luling.toml [site]: 29.93 N, 90.37 W), seasons 1900–2025: storms and
@@ -505,13 +511,16 @@ mod tests {
         };
         assert_eq!(count(100.0), LULING_100);
         assert_eq!(count(200.0), LULING_200);
+        assert_eq!(count(250.0), LULING_250);
     }
 
     /// Script: 56 storms, 12 hurricanes within 100 km; 112, 28 within 200 km. The storm nearest
-    /// a circle is 0.8 km from it (AL011943 at 199.19 km), far beyond what the two methods'
-    /// differences (< 1 m) could move.
+    /// a circle of 100, 200 or 250 km is 0.8 km from it (AL011943 at 199.19 km), far beyond what
+    /// the two methods' differences (< 1 m) could move.
     const LULING_100: (usize, usize) = (56, 12);
     const LULING_200: (usize, usize) = (112, 28);
+    /// Script: 136 storms, 35 hurricanes within the default 250 km.
+    const LULING_250: (usize, usize) = (136, 35);
 
     // Closest approaches to Luling of three storms that hit SE Louisiana, against the script's
     // dense sampling (36-s steps: along-track offset ≤ 108 m, so distance within
