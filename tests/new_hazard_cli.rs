@@ -4,7 +4,7 @@
 //! radius ≤ 0, a site no storm comes near, and a record file with a bad line.
 //! Self-contained (no `mod common;`).
 
-use arrow_array::{Array, RecordBatch, StringArray};
+use arrow_array::{Array, RecordBatch, StringArray, TimestampSecondArray};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -100,6 +100,25 @@ fn luling_storms_parquet_and_summary() {
     assert_eq!(side.value(katrina), "left");
     // R_max is recorded for few storms before 2021: the column has nulls.
     assert!(batch.column_by_name("rmax_km").unwrap().null_count() > 0);
+    // Times are UTC timestamps in seconds; Katrina's closest approach is 2005-08-29T13:41:xx
+    // (2005-08-29T13:00Z = 1,125,320,400 s, Python calendar.timegm).
+    let times = batch
+        .column_by_name("closest_approach_time")
+        .unwrap()
+        .as_any()
+        .downcast_ref::<TimestampSecondArray>()
+        .unwrap();
+    assert_eq!(times.timezone(), Some("UTC"));
+    let katrina_s = times.value(katrina);
+    assert_eq!(katrina_s.div_euclid(60), (1_125_320_400 + 41 * 60) / 60);
+    // --quiet prints nothing and writes the same rows.
+    let quiet = Command::new(env!("CARGO_BIN_EXE_stormlife"))
+        .args(["hazard", "--quiet", "--out"])
+        .arg(dir.join("quiet"))
+        .arg(dir.join("study.toml"))
+        .output()
+        .unwrap();
+    assert!(quiet.status.success() && quiet.stdout.is_empty());
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
