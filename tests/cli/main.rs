@@ -9,6 +9,7 @@ mod cli_rainflow;
 mod companion_studies;
 mod crossing_cli;
 mod crossing_scene;
+mod hazard_cli;
 mod malformed_input;
 mod malformed_physics;
 mod output_schema;
