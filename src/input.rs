@@ -4,10 +4,17 @@
 //! floating-point or integer type. Every value must be a finite number: an empty cell, text,
 //! `NaN` or an infinity is an error naming the file, the column and the row (1-based data row,
 //! as a spreadsheet shows it after the header), never silently dropped.
+//!
+//! Every file a user names (study, vehicle model, measured data) is opened through
+//! [`open_regular`] or [`read_regular_to_string`]: it must be a regular file (a FIFO would block
+//! the read forever, a device such as `/dev/zero` never ends) no larger than the limit of its
+//! kind ([`FileKind`]): study files and vehicle files [`TEXT_FILE_LIMIT`] (4 MiB), CSV and
+//! Parquet data [`DATA_FILE_LIMIT`] (1 GiB).
 
 use arrow_array::{Array, RecordBatch, cast::AsArray, types};
 use arrow_schema::DataType;
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use std::io::Read;
 use std::path::{Path, PathBuf};
 
 /// Bad or unreadable input data (exit status 2).
@@ -48,6 +55,161 @@ pub enum DataError {
     Empty { path: PathBuf, column: String },
     #[error("{path}: unknown file type; use .csv or .parquet")]
     UnknownFormat { path: PathBuf },
+    #[error("{path} is {found}; {what} must be a regular file")]
+    NotARegularFile {
+        path: PathBuf,
+        found: &'static str,
+        what: &'static str,
+    },
+    #[error("{path} holds {size} bytes; {what} may hold at most {limit} bytes ({limit_text})")]
+    TooLarge {
+        path: PathBuf,
+        what: &'static str,
+        size: u64,
+        limit: u64,
+        limit_text: &'static str,
+    },
+}
+
+/// Largest study file or vehicle-model file (TOML text): 4 MiB.
+pub const TEXT_FILE_LIMIT: u64 = 4 << 20;
+/// Largest CSV or Parquet data file: 1 GiB.
+pub const DATA_FILE_LIMIT: u64 = 1 << 30;
+
+/// What a user-named file is, and the largest size it may have.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FileKind {
+    /// What the file is, for messages ("a study file").
+    pub what: &'static str,
+    pub limit_bytes: u64,
+    /// The limit as people write it ("4 MiB").
+    pub limit_text: &'static str,
+}
+
+impl FileKind {
+    pub const STUDY: Self = Self {
+        what: "a study file",
+        limit_bytes: TEXT_FILE_LIMIT,
+        limit_text: "4 MiB",
+    };
+    pub const VEHICLE: Self = Self {
+        what: "a vehicle model file",
+        limit_bytes: TEXT_FILE_LIMIT,
+        limit_text: "4 MiB",
+    };
+    pub const DATA: Self = Self {
+        what: "a CSV or Parquet data file",
+        limit_bytes: DATA_FILE_LIMIT,
+        limit_text: "1 GiB",
+    };
+}
+
+/// What a path that is not a regular file is, for messages.
+fn file_type_name(t: std::fs::FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_fifo() {
+            return "a FIFO (named pipe)";
+        }
+        if t.is_char_device() {
+            return "a character device";
+        }
+        if t.is_block_device() {
+            return "a block device";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+    }
+    if t.is_dir() {
+        "a folder"
+    } else {
+        "not a regular file"
+    }
+}
+
+fn check_regular(path: &Path, meta: &std::fs::Metadata, kind: FileKind) -> Result<(), DataError> {
+    if !meta.is_file() {
+        return Err(DataError::NotARegularFile {
+            path: path.to_path_buf(),
+            found: file_type_name(meta.file_type()),
+            what: kind.what,
+        });
+    }
+    if meta.len() > kind.limit_bytes {
+        return Err(too_large(path, meta.len(), kind));
+    }
+    Ok(())
+}
+
+fn too_large(path: &Path, size: u64, kind: FileKind) -> DataError {
+    DataError::TooLarge {
+        path: path.to_path_buf(),
+        what: kind.what,
+        size,
+        limit: kind.limit_bytes,
+        limit_text: kind.limit_text,
+    }
+}
+
+/// Open a user-named file for reading: it must be a regular file (checked before opening, as
+/// opening a FIFO blocks, and again on the open file) within the size limit of `kind`.
+pub fn open_regular(path: &Path, kind: FileKind) -> Result<std::fs::File, DataError> {
+    let unreadable = |source| DataError::Unreadable {
+        path: path.to_path_buf(),
+        source,
+    };
+    check_regular(path, &std::fs::metadata(path).map_err(unreadable)?, kind)?;
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    {
+        // Never block in open(2) should the path have become a FIFO since the check; reads of
+        // a regular file do not heed O_NONBLOCK.
+        use std::os::unix::fs::OpenOptionsExt;
+        options.custom_flags(libc::O_NONBLOCK);
+    }
+    let file = options.open(path).map_err(unreadable)?;
+    check_regular(path, &file.metadata().map_err(unreadable)?, kind)?;
+    Ok(file)
+}
+
+/// Read a user-named text file whole (see [`open_regular`]); a file that grows past the
+/// limit while it is read is an error too, never a truncated read.
+pub fn read_regular_to_string(path: &Path, kind: FileKind) -> Result<String, DataError> {
+    let file = open_regular(path, kind)?;
+    let mut text = String::new();
+    file.take(kind.limit_bytes + 1)
+        .read_to_string(&mut text)
+        .map_err(|source| DataError::Unreadable {
+            path: path.to_path_buf(),
+            source,
+        })?;
+    if text.len() as u64 > kind.limit_bytes {
+        return Err(too_large(path, text.len() as u64, kind));
+    }
+    Ok(text)
+}
+
+/// A reader that fails (rather than ends) once more than `left` bytes have been read.
+struct Limited<R> {
+    inner: R,
+    left: u64,
+    kind: FileKind,
+}
+
+impl<R: Read> Read for Limited<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        self.left = self.left.checked_sub(n as u64).ok_or_else(|| {
+            std::io::Error::other(format!(
+                "larger than {} allows ({})",
+                self.kind.what, self.kind.limit_text
+            ))
+        })?;
+        Ok(n)
+    }
 }
 
 /// File formats recognised by extension.
@@ -105,10 +267,11 @@ fn parse_finite(path: &Path, column: &str, row: u64, text: &str) -> Result<f64, 
 }
 
 fn read_csv_column(path: &Path, column: &str) -> Result<Vec<f64>, DataError> {
-    let file = std::fs::File::open(path).map_err(|source| DataError::Unreadable {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let file = Limited {
+        inner: open_regular(path, FileKind::DATA)?,
+        left: FileKind::DATA.limit_bytes,
+        kind: FileKind::DATA,
+    };
     let malformed = |e: csv::Error| DataError::Malformed {
         path: path.to_path_buf(),
         format: "CSV",
@@ -138,10 +301,7 @@ fn read_csv_column(path: &Path, column: &str) -> Result<Vec<f64>, DataError> {
 }
 
 fn read_parquet_column(path: &Path, column: &str) -> Result<Vec<f64>, DataError> {
-    let file = std::fs::File::open(path).map_err(|source| DataError::Unreadable {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let file = open_regular(path, FileKind::DATA)?;
     let malformed = |e: parquet::errors::ParquetError| DataError::Malformed {
         path: path.to_path_buf(),
         format: "Parquet",
@@ -267,5 +427,62 @@ mod tests {
         let p = temp("cols.csv", "a,b\n1,2\n");
         let e = read_column(&p, "stress_mpa").unwrap_err().to_string();
         assert!(e.contains("a, b"), "{e}");
+    }
+
+    #[test]
+    fn only_regular_files_are_opened() {
+        let dir = std::env::temp_dir().join(format!("stormlife-input-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let e = read_regular_to_string(&dir, FileKind::STUDY).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("is a folder; a study file must be a regular file"),
+            "{e}"
+        );
+        let e = read_column(Path::new("/dev/zero"), "x").unwrap_err();
+        assert!(matches!(e, DataError::UnknownFormat { .. }), "{e}");
+        let e = open_regular(Path::new("/dev/zero"), FileKind::DATA).unwrap_err();
+        assert!(e.to_string().contains("a character device"), "{e}");
+        #[cfg(unix)]
+        {
+            let fifo = dir.join("pipe.csv");
+            let _ = std::fs::remove_file(&fifo);
+            let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+            // SAFETY: a valid NUL-terminated path.
+            assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+            let e = read_column(&fifo, "stress_mpa").unwrap_err().to_string();
+            assert!(e.contains("a FIFO") && e.contains("pipe.csv"), "{e}");
+            let link = dir.join("zero.csv");
+            let _ = std::fs::remove_file(&link);
+            std::os::unix::fs::symlink("/dev/zero", &link).unwrap();
+            let e = read_column(&link, "stress_mpa").unwrap_err().to_string();
+            assert!(e.contains("a character device"), "{e}");
+        }
+    }
+
+    #[test]
+    fn files_over_the_limit_are_refused() {
+        let p = temp("big.toml", "0123456789");
+        let small = FileKind {
+            what: "a test file",
+            limit_bytes: 4,
+            limit_text: "4 bytes",
+        };
+        let e = read_regular_to_string(&p, small).unwrap_err().to_string();
+        assert!(
+            e.contains("holds 10 bytes; a test file may hold at most 4 bytes (4 bytes)"),
+            "{e}"
+        );
+        assert_eq!(
+            read_regular_to_string(&p, FileKind::STUDY).unwrap(),
+            "0123456789"
+        );
+        let mut r = Limited {
+            inner: std::io::Cursor::new(vec![0u8; 10]),
+            left: 4,
+            kind: small,
+        };
+        let mut buf = Vec::new();
+        assert!(r.read_to_end(&mut buf).is_err());
     }
 }

@@ -37,6 +37,9 @@ pub enum StudyError {
         #[source]
         source: std::io::Error,
     },
+    /// A study path that is not a regular file, or a study file over its size limit.
+    #[error(transparent)]
+    NotAStudyFile(Box<crate::input::DataError>),
     #[error("{path}: {key}: {message}")]
     Parse {
         path: PathBuf,
@@ -86,17 +89,18 @@ pub const MAX_EXTENDS_DEPTH: usize = 8;
 /// file being run, so a companion lives next to its base. A study without `extends` is read
 /// as written (its text is returned unchanged).
 pub fn compose(path: &Path, depth: usize) -> Result<String, StudyError> {
-    let text = std::fs::read_to_string(path).map_err(|source| StudyError::Unreadable {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    use crate::input::{DataError, FileKind};
+    let text =
+        crate::input::read_regular_to_string(path, FileKind::STUDY).map_err(|e| match e {
+            DataError::Unreadable { path, source } => StudyError::Unreadable { path, source },
+            other => StudyError::NotAStudyFile(Box::new(other)),
+        })?;
     let parse_error = |key: &str, message: String| StudyError::Parse {
         path: path.to_path_buf(),
         key: key.into(),
         message,
     };
-    let mut table: toml::Table =
-        toml::from_str(&text).map_err(|e| parse_error("(file)", one_line(&e.to_string())))?;
+    let mut table: toml::Table = toml::from_str(&text).map_err(|e| toml_error(path, &text, &e))?;
     let Some(base) = table.remove("extends") else {
         if table.contains_key("remove") {
             return Err(parse_error(
@@ -128,11 +132,8 @@ pub fn compose(path: &Path, depth: usize) -> Result<String, StudyError> {
     }
     let base_path = path.parent().unwrap_or(Path::new(".")).join(base_name);
     let base_text = compose(&base_path, depth + 1)?;
-    let mut composed: toml::Table = toml::from_str(&base_text).map_err(|e| StudyError::Parse {
-        path: base_path.clone(),
-        key: "(file)".into(),
-        message: one_line(&e.to_string()),
-    })?;
+    let mut composed: toml::Table =
+        toml::from_str(&base_text).map_err(|e| toml_error(&base_path, &base_text, &e))?;
     if let Some(list) = table.remove("remove") {
         let names: Vec<&str> = list
             .as_array()
@@ -184,11 +185,7 @@ fn merge_tables(base: &mut toml::Table, over: toml::Table) {
 
 /// Parse study text (for tests and for `check` on a string).
 pub fn parse_raw(path: &Path, text: &str) -> Result<RawStudy, StudyError> {
-    let de = toml::Deserializer::parse(text).map_err(|e| StudyError::Parse {
-        path: path.to_path_buf(),
-        key: "(file)".into(),
-        message: one_line(&e.to_string()),
-    })?;
+    let de = toml::Deserializer::parse(text).map_err(|e| toml_error(path, text, &e))?;
     let raw: RawStudy = serde_path_to_error::deserialize(de).map_err(|e| {
         let key = e.path().to_string();
         StudyError::Parse {
@@ -210,6 +207,71 @@ pub fn parse_raw(path: &Path, text: &str) -> Result<RawStudy, StudyError> {
         });
     }
     Ok(raw)
+}
+
+/// A TOML syntax error of `text`, naming the key of the line it is on: toml's span gives the
+/// line; the key is the text before `=` (or the table header), its table the header above.
+/// `duplicate key `seed` at line 6` with the key path `study.seed`, not just a position.
+fn toml_error(path: &Path, text: &str, e: &toml::de::Error) -> StudyError {
+    let parse = |key: String, message: String| StudyError::Parse {
+        path: path.to_path_buf(),
+        key,
+        message,
+    };
+    let Some(span) = e.span().filter(|s| s.start <= text.len()) else {
+        return parse("(file)".into(), one_line(&e.to_string()));
+    };
+    let mut start = span.start;
+    while !text.is_char_boundary(start) {
+        start -= 1;
+    }
+    let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
+    let line_end = text[start..].find('\n').map_or(text.len(), |i| start + i);
+    let line_no = text[..start].matches('\n').count() + 1;
+    let column = text[line_start..start].chars().count() + 1;
+    let line = text[line_start..line_end].trim();
+    let header = |l: &str| {
+        l.strip_prefix('[').map(|h| {
+            let h = h.split('#').next().unwrap_or("").trim();
+            h.trim_start_matches('[')
+                .trim_end_matches(']')
+                .trim()
+                .to_string()
+        })
+    };
+    let line_key = match header(line) {
+        Some(h) => Some(h),
+        None => line
+            .split_once('=')
+            .map(|(k, _)| k.trim().to_string())
+            .filter(|k| !k.is_empty() && !k.starts_with('#')),
+    };
+    let table = if header(line).is_some() {
+        None
+    } else {
+        text[..line_start]
+            .lines()
+            .rev()
+            .find_map(|l| header(l.trim()))
+            .filter(|h| !h.is_empty())
+    };
+    let message = one_line(e.message());
+    let spanned = text
+        .get(span.clone())
+        .map(str::trim)
+        .filter(|t| message.contains("key") && !t.is_empty() && t.len() <= 64 && !t.contains('\n'));
+    let Some(key) = line_key else {
+        return parse(
+            "(file)".into(),
+            format!("{message} at line {line_no}, column {column}"),
+        );
+    };
+    let quoted = spanned.unwrap_or(&key);
+    let key_path = match table {
+        Some(t) => format!("{t}.{key}"),
+        None => key.clone(),
+    };
+    parse(key_path, format!("{message} `{quoted}` at line {line_no}"))
 }
 
 /// toml's messages span several lines with a source excerpt; keep the message, drop the art.
@@ -250,4 +312,52 @@ pub fn rainflow_options(
         None => 0.0,
     };
     Ok(Options { residue, gate })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse_message(text: &str) -> String {
+        parse_raw(Path::new("t.toml"), text)
+            .unwrap_err()
+            .to_string()
+    }
+
+    #[test]
+    fn a_duplicate_key_is_named() {
+        let text = "schema_version = 1\n\n[study]\nname = \"x\"\nseed = 1\nseed = 2\n";
+        let e = parse_message(text);
+        assert_eq!(
+            e, "t.toml: study.seed: duplicate key `seed` at line 6",
+            "{e}"
+        );
+        let e = parse_message("schema_version = 1\nschema_version = 1\n");
+        assert!(
+            e.contains("schema_version: duplicate key `schema_version` at line 2"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_duplicate_table_and_an_inline_key_are_named() {
+        let e = parse_message("[study]\nname = \"x\"\n[study]\nseed = 1\n");
+        assert!(
+            e.contains("study: ") && e.contains("`study` at line 3"),
+            "{e}"
+        );
+        let e = parse_message("[wind]\ndeck_points = { count = 2, count = 3 }\n");
+        assert!(
+            e.contains("wind.deck_points: duplicate key `count` at line 2"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_syntax_error_keeps_its_line() {
+        let e = parse_message("[study]\nname = \"x\nseed = 1\n");
+        assert!(e.contains("line 2"), "{e}");
+        let e = parse_message("[study\n");
+        assert!(e.contains("line 1"), "{e}");
+    }
 }

@@ -334,9 +334,9 @@ pub fn resolve_vehicles(
             (None, Some(file)) => {
                 let fc = kc.at("model_file");
                 let path = fc.data_path(file);
-                let text = std::fs::read_to_string(&path).map_err(|e| {
-                    fc.invalid(path.display(), format!("cannot read the vehicle file: {e}"))
-                })?;
+                let text =
+                    crate::input::read_regular_to_string(&path, crate::input::FileKind::VEHICLE)
+                        .map_err(|e| fc.data_error(e))?;
                 let v = VehicleSpec::from_toml_str(&text, &path.display().to_string())
                     .and_then(|s| s.build())
                     .map_err(|e| fc.inconsistent(e.to_string()))?;
