@@ -678,6 +678,18 @@ impl Scene {
         let approach_m = vehicles
             .as_ref()
             .map_or(DEFAULT_APPROACH_M, |v| v.approach_m);
+        crate::study::fields::check_buffers(
+            crate::study::fields::DeckSize {
+                length_m: deck.length_m(),
+                nodes: deck.nodes(),
+            },
+            approach_m,
+            wind.as_ref(),
+            hurricanes.as_ref(),
+            road.as_ref(),
+            None,
+            &ctx,
+        )?;
         let models = vehicles
             .as_ref()
             .map(|v| v.classes.iter().map(|c| c.vehicle.clone()).collect())

@@ -380,6 +380,128 @@ pub struct RoadSettings {
     pub deterioration: Option<Paterson>,
 }
 
+/// Most points of one road profile: its four vectors (height and slope of each track) and
+/// each thread's FFT buffer (the next power of two) are this long.
+pub const MAX_ROAD_POINTS: usize = 1 << 22;
+/// Most time steps of one wind record (an everyday or library record, a hurricane passage).
+pub const MAX_RECORD_STEPS: usize = 1 << 24;
+/// Most values of one wind record over its points (steps × points): each of its buffers
+/// (mean, u, w) holds this many.
+pub const MAX_RECORD_VALUES: usize = 1 << 27;
+
+/// The size of the bridge the field buffers are sized against.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DeckSize {
+    pub length_m: f64,
+    /// Deck nodes: the points of the wind records.
+    pub nodes: usize,
+}
+
+/// A record of `value × to_s` seconds at `dt_s` over `points` points (named by `points_key`)
+/// within [`MAX_RECORD_STEPS`] and [`MAX_RECORD_VALUES`]; `ctx` is the duration's key, in
+/// `unit`s of `to_s` seconds. The stationary synthesis takes ⌈T/Δt⌉ + 2 steps (scene.rs).
+pub fn check_record(
+    ctx: &Ctx,
+    value: f64,
+    (to_s, unit): (f64, &str),
+    dt_s: f64,
+    points: usize,
+    points_key: &str,
+) -> Result<(), StudyError> {
+    let steps = (value * to_s / dt_s).ceil() + 2.0;
+    let points = points.max(1);
+    let max_steps = (MAX_RECORD_STEPS as f64).min((MAX_RECORD_VALUES / points) as f64);
+    if steps <= max_steps {
+        return Ok(());
+    }
+    let max_value = (max_steps - 3.0).max(0.0) * dt_s / to_s;
+    Err(ctx.invalid(
+        value,
+        format!(
+            "with wind.dt_s = {dt_s} s the record has {steps:.0} steps at {points} points ({points_key}); at most {MAX_RECORD_STEPS} steps and {MAX_RECORD_VALUES} values (steps × points) are allowed, so at most {} {unit} here (or a larger wind.dt_s)",
+            if max_value >= 1.0 {
+                format!("{max_value:.3}")
+            } else {
+                format!("{max_value:.6e}")
+            }
+        ),
+    ))
+}
+
+/// The road profile over the deck and its approaches (from −approach to L + approach, the
+/// grid of `Scene::road_grid`) within [`MAX_ROAD_POINTS`]; `ctx` is the `road` key.
+pub fn check_road_grid(
+    road: &RoadSettings,
+    deck: DeckSize,
+    approach_m: f64,
+    ctx: &Ctx,
+) -> Result<(), StudyError> {
+    let length = deck.length_m + 2.0 * approach_m;
+    let points = (length / road.dx_m).ceil() + 1.0;
+    if points <= MAX_ROAD_POINTS as f64 {
+        return Ok(());
+    }
+    let min_dx = length / (MAX_ROAD_POINTS - 2) as f64;
+    Err(ctx.at("dx_m").invalid(
+        road.dx_m,
+        format!(
+            "the road profile over the deck and its approaches ({length} m: deck {} m + 2 × vehicles.approach_m {approach_m} m) would have {points:.0} points, more than {MAX_ROAD_POINTS}; allowed range is {min_dx:.6e} m ≤ dx_m < {} m",
+            deck.length_m,
+            0.5 / road.roughness.n2_cycle_per_m
+        ),
+    ))
+}
+
+/// The wind records the field sections size against the bridge: the everyday record, the
+/// library's wind-only record (`library_record_s`) and the hurricane passage, at the deck
+/// nodes on the `[wind]` time step; and the road profile. `ctx` is the study's root.
+pub fn check_buffers(
+    deck: DeckSize,
+    approach_m: f64,
+    wind: Option<&WindSettings>,
+    hurricanes: Option<&HurricaneSettings>,
+    road: Option<&RoadSettings>,
+    library_record_s: Option<f64>,
+    ctx: &Ctx,
+) -> Result<(), StudyError> {
+    if let Some(road) = road {
+        check_road_grid(road, deck, approach_m, &ctx.at("road"))?;
+    }
+    let Some(w) = wind else {
+        return Ok(());
+    };
+    let nodes = "deck nodes of [bridge]";
+    check_record(
+        &ctx.at("wind").at("everyday_duration_s"),
+        w.everyday_duration_s,
+        (1.0, "s"),
+        w.dt_s,
+        deck.nodes,
+        nodes,
+    )?;
+    if let Some(r) = library_record_s {
+        check_record(
+            &ctx.at("library").at("wind_record_s"),
+            r,
+            (1.0, "s"),
+            w.dt_s,
+            deck.nodes,
+            nodes,
+        )?;
+    }
+    if let Some(h) = hurricanes {
+        check_record(
+            &ctx.at("hurricanes").at("passage_duration_h"),
+            h.passage_duration_s / 3600.0,
+            (3600.0, "h"),
+            w.dt_s,
+            deck.nodes,
+            nodes,
+        )?;
+    }
+    Ok(())
+}
+
 /// A section the command needs is absent.
 pub fn missing(ctx: &Ctx, section: &str) -> StudyError {
     ctx.at(section)
@@ -470,6 +592,14 @@ pub fn resolve_wind(raw: &RawWind, site: &Site, ctx: &Ctx) -> Result<WindSetting
             .at("to_m")
             .invalid(to, format!("must exceed from_m = {from} when count > 1")));
     }
+    check_record(
+        &c.at("everyday_duration_s"),
+        everyday_duration_s,
+        (1.0, "s"),
+        dt_s,
+        count,
+        "wind.deck_points.count",
+    )?;
     let deck_x_m: Vec<f64> = if count == 1 {
         vec![from]
     } else {
@@ -853,5 +983,69 @@ mod tests {
             format!("{HEAD}{site}[road]\nclass = \"good\"\ndx_m = 0.2\n"),
             "road.dx_m",
         );
+    }
+
+    /// Buffers a study sizes are bounded at resolve time, naming the key and the range the
+    /// other values allow; the shipped studies' sizes pass.
+    #[test]
+    fn buffers_a_study_sizes_are_bounded() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/luling.toml");
+        let (raw, _) = super::super::load_raw(&path).unwrap();
+        let ctx = Ctx::root(&path);
+        let site = resolve_site(raw.site.as_ref().unwrap(), &ctx).unwrap();
+        let wind = resolve_wind(raw.wind.as_ref().unwrap(), &site, &ctx).unwrap();
+        let h = resolve_hurricanes(raw.hurricanes.as_ref().unwrap(), &site, &ctx).unwrap();
+        let mut road = resolve_road(raw.road.as_ref().unwrap(), &ctx).unwrap();
+        let deck = DeckSize {
+            length_m: 1000.0,
+            nodes: 200,
+        };
+        let all = |road: &RoadSettings, wind: &WindSettings, h: &HurricaneSettings| {
+            check_buffers(
+                deck,
+                50.0,
+                Some(wind),
+                Some(h),
+                Some(road),
+                Some(600.0),
+                &ctx,
+            )
+        };
+        all(&road, &wind, &h).unwrap();
+        road.dx_m = 1e-6;
+        let e = all(&road, &wind, &h).unwrap_err().to_string();
+        assert!(
+            e.contains("road.dx_m = 0.000001")
+                && e.contains("1100 m: deck 1000 m + 2 × vehicles.approach_m 50 m")
+                && e.contains("more than 4194304; allowed range is 2.622606e-4 m ≤ dx_m <"),
+            "{e}"
+        );
+        road.dx_m = 2.623e-4;
+        all(&road, &wind, &h).unwrap();
+        let mut fine = wind.clone();
+        fine.dt_s = 0.0005;
+        let e = all(&road, &fine, &h).unwrap_err().to_string();
+        assert!(e.contains("wind.everyday_duration_s = 600"), "{e}");
+        assert!(e.contains("at 200 points (deck nodes of [bridge])"), "{e}");
+        assert!(e.contains("so at most 335.543 s here"), "{e}");
+        fine.everyday_duration_s = 60.0;
+        let e = all(&road, &fine, &h).unwrap_err().to_string();
+        assert!(e.contains("library.wind_record_s = 600"), "{e}");
+        let e = check_buffers(deck, 50.0, Some(&fine), Some(&h), None, None, &ctx)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("hurricanes.passage_duration_h = 8:"), "{e}");
+        // In [wind] itself: the record at its own deck points.
+        let e = check_record(
+            &ctx.at("wind.everyday_duration_s"),
+            86_400.0,
+            (1.0, "s"),
+            0.001,
+            1,
+            "p",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("86400002 steps at 1 points (p)"), "{e}");
     }
 }

@@ -46,6 +46,65 @@ pub struct PhysicsPlan {
     pub raw: RawStudy,
 }
 
+/// The buffers a physics study's field sections size (road profiles, wind records, hurricane
+/// passages) within their bounds ([`super::fields::check_buffers`]), checked when the plan
+/// is resolved so that `check` refuses what `run` could not allocate. Resolves the bridge
+/// model (not its modes) for the deck length and nodes, and the field and vehicle sections;
+/// a section that cannot be resolved is an error here as when the study runs.
+pub fn check_field_buffers(
+    raw: &RawStudy,
+    library: &LibrarySettings,
+    ctx: &Ctx,
+) -> Result<(), StudyError> {
+    use super::fields::{self, DeckSize};
+    let Some(bridge) = &raw.bridge else {
+        return Ok(());
+    };
+    let plan = super::bridge::resolve_bridge(bridge, &ctx.at("bridge"))?;
+    let Some(deck) = &plan.model.deck else {
+        return Ok(());
+    };
+    let x = |n: &usize| plan.model.nodes.get(*n).map_or(0.0, |n| n.xyz_m[0]);
+    let size = DeckSize {
+        length_m: match (deck.nodes.first(), deck.nodes.last()) {
+            (Some(a), Some(b)) => x(b) - x(a),
+            _ => 0.0,
+        },
+        nodes: deck.nodes.len(),
+    };
+    let site = raw
+        .site
+        .as_ref()
+        .map(|s| fields::resolve_site(s, ctx))
+        .transpose()?;
+    let wind = match (&raw.wind, &site) {
+        (Some(w), Some(site)) => Some(fields::resolve_wind(w, site, ctx)?),
+        _ => None,
+    };
+    let hurricanes = match (&raw.hurricanes, &site) {
+        (Some(h), Some(site)) => Some(fields::resolve_hurricanes(h, site, ctx)?),
+        _ => None,
+    };
+    let road = raw
+        .road
+        .as_ref()
+        .map(|r| fields::resolve_road(r, ctx))
+        .transpose()?;
+    let approach_m = match &raw.vehicles {
+        Some(v) => super::vehicles::resolve_vehicles(v, Some(deck.width_m), ctx)?.approach_m,
+        None => crate::scene::DEFAULT_APPROACH_M,
+    };
+    fields::check_buffers(
+        size,
+        approach_m,
+        wind.as_ref(),
+        hurricanes.as_ref(),
+        road.as_ref(),
+        wind.as_ref().map(|_| library.wind_record_s),
+        ctx,
+    )
+}
+
 pub fn resolve_library(raw: &RawLibrary, ctx: &Ctx) -> Result<LibrarySettings, StudyError> {
     let edges = raw.wind_bin_edges_mps.as_deref().unwrap_or_default();
     if raw.wind_bin_edges_mps.is_some() && edges.len() < 2 {

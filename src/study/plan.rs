@@ -55,6 +55,36 @@ fn missing(ctx: &Ctx, section: &str, why: &str) -> StudyError {
         .inconsistent(format!("the section [{section}] is missing; {why}"))
 }
 
+/// A study name: it names the default output folder `results/<name>`, so it must stay one
+/// folder name there. Letters, digits, `-`, `_`, `.` and spaces, not starting with `.` or a
+/// space (no `..`, no hidden folder), at most [`MAX_NAME_LEN`] characters.
+pub fn check_name(name: &str, ctx: &Ctx) -> Result<(), StudyError> {
+    const ALLOWED: &str = "a name of letters, digits, `-`, `_`, `.` and spaces, not starting with `.` or a space (it names the folder results/<name>)";
+    if name.trim().is_empty() {
+        return Err(ctx.invalid("\"\"", "a non-empty name is needed"));
+    }
+    let shown = || format!("{name:?}");
+    if name.chars().count() > MAX_NAME_LEN {
+        return Err(ctx.invalid(
+            shown(),
+            format!("at most {MAX_NAME_LEN} characters; {ALLOWED}"),
+        ));
+    }
+    if let Some(c) = name
+        .chars()
+        .find(|&c| !(c.is_alphanumeric() || matches!(c, '-' | '_' | '.' | ' ')))
+    {
+        return Err(ctx.invalid(shown(), format!("{c:?} is not allowed; {ALLOWED}")));
+    }
+    if name.starts_with('.') || name.starts_with(' ') {
+        return Err(ctx.invalid(shown(), ALLOWED));
+    }
+    Ok(())
+}
+
+/// Longest study name (characters).
+pub const MAX_NAME_LEN: usize = 100;
+
 impl Plan {
     /// Load, parse and resolve a study file.
     pub fn load(path: &Path, overrides: Overrides) -> Result<Self, StudyError> {
@@ -85,11 +115,7 @@ impl Plan {
             .target_pf_cov
             .map(|c| study.at("target_pf_cov").within(c, 1e-4, 1.0))
             .transpose()?;
-        if raw.study.name.trim().is_empty() {
-            return Err(study
-                .at("name")
-                .invalid("\"\"", "a non-empty name is needed"));
-        }
+        check_name(&raw.study.name, &study.at("name"))?;
         let physics = match (&raw.spectrum, &raw.bridge) {
             (Some(_), Some(_)) => {
                 return Err(ctx.at("spectrum").inconsistent(
@@ -196,6 +222,7 @@ impl Plan {
                 )
             })?;
             let library = physics::resolve_library(library, &ctx.at("library"))?;
+            physics::check_field_buffers(raw, &library, &ctx)?;
             StudyKind::Physics(Box::new(PhysicsPlan {
                 library,
                 raw: raw.clone(),
@@ -394,5 +421,45 @@ impl Plan {
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_name_must_stay_a_folder_name() {
+        let ctx = Ctx::root(Path::new("t.toml"));
+        let ctx = ctx.at("study").at("name");
+        for ok in [
+            "quick",
+            "luling-road-poor",
+            "gauge SG-4 v1.2",
+            "a_b",
+            "x..y",
+            "Brücke",
+        ] {
+            check_name(ok, &ctx).unwrap();
+        }
+        for (bad, why) in [
+            ("", "a non-empty name is needed"),
+            ("  ", "a non-empty name is needed"),
+            ("..", "not starting with `.`"),
+            (".", "not starting with `.`"),
+            (".cache", "not starting with `.`"),
+            (" x", "not starting with `.` or a space"),
+            ("../x", "'/' is not allowed"),
+            ("a/b", "'/' is not allowed"),
+            ("a\\b", "'\\\\' is not allowed"),
+            ("a\0b", "'\\0' is not allowed"),
+            ("a:b", "':' is not allowed"),
+        ] {
+            let e = check_name(bad, &ctx).unwrap_err().to_string();
+            assert!(e.starts_with("t.toml: study.name = "), "{e}");
+            assert!(e.contains(why), "{bad:?}: {e}");
+        }
+        let e = check_name(&"x".repeat(101), &ctx).unwrap_err().to_string();
+        assert!(e.contains("at most 100 characters"), "{e}");
     }
 }
