@@ -326,7 +326,7 @@ fn usage_errors_exit_2() {
 }
 
 #[test]
-fn a_failure_while_running_exits_1() {
+fn an_out_folder_under_a_file_exits_2() {
     let dir = common::scratch("bad_running");
     let blocker = dir.join("file");
     std::fs::write(&blocker, "not a folder").unwrap();
@@ -340,6 +340,6 @@ fn a_failure_while_running_exits_1() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert_eq!(o.status.code(), Some(1), "{}", common::stderr(&o));
-    assert!(common::stderr(&o).contains("cannot write"));
+    assert_eq!(o.status.code(), Some(2), "{}", common::stderr(&o));
+    assert!(common::stderr(&o).contains("is a file, so nothing can be made under it"));
 }

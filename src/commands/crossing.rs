@@ -748,6 +748,9 @@ fn offsets(runs: &[VehicleRun<'_>]) -> (Vec<usize>, Vec<usize>) {
 // -------------------------------------------------------------------------- execute ----
 
 pub fn execute(args: Args, global: Global) -> Result<()> {
+    if let Some(out) = &args.out {
+        super::check_out(out, super::OutKind::Either)?;
+    }
     let path = match args.inputs.as_slice() {
         [one] => one.clone(),
         [] => return Err(usage("give the study file (TOML) as the argument".into())),

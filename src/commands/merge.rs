@@ -22,6 +22,7 @@ pub struct Args {
 }
 
 pub fn execute(args: Args, global: Global) -> Result<()> {
+    super::check_out(&args.out, super::OutKind::Folder)?;
     let summary = pipeline::merge(&args.inputs, &args.out)?;
     if global.quiet {
         return Ok(());

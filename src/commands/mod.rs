@@ -10,7 +10,83 @@ pub mod run;
 pub mod wind;
 
 use crate::cli::{Cli, Command};
-use stormlife::Result;
+use std::path::Path;
+use stormlife::{Error, Result};
+
+/// What a command writes at its `--out`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OutKind {
+    /// A folder (`run`, `merge`): an existing folder or a new path.
+    Folder,
+    /// A file (`rainflow`): an existing file (replaced) or a new path, never a folder.
+    File,
+    /// A file or a folder, as the path says (`road`, `wind`, `crossing`, `modes`).
+    Either,
+}
+
+/// Check `--out` before any work starts (bad input, exit status 2, naming the path): a folder
+/// output that is an existing file, a file output that is an existing folder, a path under a
+/// file (whose parent is a file), or a place the user cannot write to.
+pub fn check_out(out: &Path, kind: OutKind) -> Result<()> {
+    let usage = |m: String| Error::Usage(format!("--out {}: {m}", out.display()));
+    match std::fs::metadata(out) {
+        Ok(m) if m.is_dir() => {
+            if kind == OutKind::File {
+                return Err(usage(
+                    "is a folder; give a file path (NAME.parquet or NAME.csv)".into(),
+                ));
+            }
+            return writable(out).map_err(usage);
+        }
+        Ok(_) if kind == OutKind::Folder => {
+            return Err(usage(
+                "is an existing file; give a folder (an existing one or a new path)".into(),
+            ));
+        }
+        _ => {}
+    }
+    // The nearest existing folder above: a new path is made there, a file replaced there.
+    let mut up = out.parent();
+    loop {
+        let dir = match up {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        match std::fs::metadata(dir) {
+            Ok(m) if m.is_dir() => return writable(dir).map_err(usage),
+            Ok(_) => {
+                return Err(usage(format!(
+                    "{} is a file, so nothing can be made under it; give a path in a folder",
+                    dir.display()
+                )));
+            }
+            Err(_) if dir == Path::new(".") => return Ok(()),
+            Err(_) => up = dir.parent(),
+        }
+    }
+}
+
+/// Files can be made in `dir` (write and search permission, a writable file system).
+fn writable(dir: &Path) -> std::result::Result<(), String> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::ffi::OsStrExt;
+        let Ok(c) = std::ffi::CString::new(dir.as_os_str().as_bytes()) else {
+            return Err("the path holds a NUL byte".into());
+        };
+        // SAFETY: a valid NUL-terminated path; access(2) only reads it.
+        if unsafe { libc::access(c.as_ptr(), libc::W_OK | libc::X_OK) } != 0 {
+            return Err(format!(
+                "cannot write in {}: {}; give a path in a folder you can write to",
+                dir.display(),
+                std::io::Error::last_os_error()
+            ));
+        }
+    }
+    #[cfg(not(unix))]
+    let _ = dir;
+    Ok(())
+}
 
 /// Options every command shares.
 #[derive(Debug, Clone, Copy)]

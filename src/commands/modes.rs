@@ -40,6 +40,9 @@ pub struct Args {
 }
 
 pub fn execute(args: Args, global: Global) -> Result<()> {
+    if let Some(out) = &args.out {
+        super::check_out(out, super::OutKind::Either)?;
+    }
     let (mut plan, text) = load_bridge(&args.study)?;
     if let Some(n) = args.modes {
         if !(1..=2000).contains(&n) {

@@ -209,6 +209,9 @@ impl CycleSink for Collector {
 }
 
 pub fn execute(args: Args, global: Global) -> Result<()> {
+    if let Some(out) = &args.out {
+        super::check_out(out, super::OutKind::File)?;
+    }
     let curve = args
         .curve
         .as_deref()

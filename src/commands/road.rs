@@ -43,6 +43,9 @@ pub struct Args {
 }
 
 pub fn execute(args: Args, global: Global) -> Result<()> {
+    if let Some(out) = &args.out {
+        super::check_out(out, super::OutKind::Either)?;
+    }
     let (path, raw) = load_study(&args.inputs)?;
     let ctx = Ctx::root(&path);
     let raw_road = raw.road.as_ref().ok_or_else(|| missing(&ctx, "road"))?;

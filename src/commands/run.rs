@@ -182,6 +182,7 @@ pub fn execute(args: Args, global: Global) -> Result<()> {
             None => d,
         }
     });
+    super::check_out(&out_dir, super::OutKind::Folder)?;
     let todo = layout.realisations_of(slice);
     let bar = Bar {
         realisations: todo.end - todo.start,

@@ -112,6 +112,9 @@ struct Record {
 }
 
 pub fn execute(args: Args, global: Global) -> Result<()> {
+    if let Some(out) = &args.out {
+        super::check_out(out, super::OutKind::Either)?;
+    }
     let (path, raw) = load_study(&args.inputs)?;
     let ctx = Ctx::root(&path);
     let raw_site = raw.site.as_ref().ok_or_else(|| missing(&ctx, "site"))?;
