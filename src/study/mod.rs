@@ -211,7 +211,8 @@ pub fn parse_raw(path: &Path, text: &str) -> Result<RawStudy, StudyError> {
 
 /// A TOML syntax error of `text`, naming the key of the line it is on: toml's span gives the
 /// line; the key is the text before `=` (or the table header), its table the header above.
-/// `duplicate key `seed` at line 6` with the key path `study.seed`, not just a position.
+/// `study.seed: duplicate key `seed` at line 6`, not just a position; other errors keep
+/// their line and column.
 fn toml_error(path: &Path, text: &str, e: &toml::de::Error) -> StudyError {
     let parse = |key: String, message: String| StudyError::Parse {
         path: path.to_path_buf(),
@@ -230,14 +231,14 @@ fn toml_error(path: &Path, text: &str, e: &toml::de::Error) -> StudyError {
     let line_no = text[..start].matches('\n').count() + 1;
     let column = text[line_start..start].chars().count() + 1;
     let line = text[line_start..line_end].trim();
+    // `[table]` or `[[array.of.tables]]`, not a line of a multi-line array (`[1.0, 2.0],`).
     let header = |l: &str| {
-        l.strip_prefix('[').map(|h| {
-            let h = h.split('#').next().unwrap_or("").trim();
-            h.trim_start_matches('[')
-                .trim_end_matches(']')
-                .trim()
-                .to_string()
-        })
+        let h = l.strip_prefix('[')?.split('#').next()?.trim();
+        let h = h.trim_start_matches('[').trim_end_matches(']').trim();
+        let keyish = h.starts_with(|c: char| c.is_alphabetic() || matches!(c, '_' | '"' | '\''))
+            && h.chars()
+                .all(|c| c.is_alphanumeric() || matches!(c, '_' | '-' | '.' | '"' | '\'' | ' '));
+        keyish.then(|| h.to_string())
     };
     let line_key = match header(line) {
         Some(h) => Some(h),
@@ -253,25 +254,27 @@ fn toml_error(path: &Path, text: &str, e: &toml::de::Error) -> StudyError {
             .lines()
             .rev()
             .find_map(|l| header(l.trim()))
-            .filter(|h| !h.is_empty())
     };
     let message = one_line(e.message());
-    let spanned = text
-        .get(span.clone())
-        .map(str::trim)
-        .filter(|t| message.contains("key") && !t.is_empty() && t.len() <= 64 && !t.contains('\n'));
-    let Some(key) = line_key else {
-        return parse(
-            "(file)".into(),
-            format!("{message} at line {line_no}, column {column}"),
-        );
+    // A key error (duplicate key) quotes the key its span covers.
+    let spanned = text.get(span.clone()).map(str::trim).filter(|t| {
+        message.contains("key")
+            && !t.is_empty()
+            && t.len() <= 64
+            && t.chars()
+                .all(|c| c.is_alphanumeric() || matches!(c, '_' | '-' | '.' | '"' | '\''))
+    });
+    let message = match spanned {
+        Some(k) => format!("{message} `{k}` at line {line_no}"),
+        None => format!("{message} at line {line_no}, column {column}"),
     };
-    let quoted = spanned.unwrap_or(&key);
-    let key_path = match table {
-        Some(t) => format!("{t}.{key}"),
-        None => key.clone(),
+    let key_path = match (line_key, table) {
+        (Some(k), Some(t)) => format!("{t}.{k}"),
+        (Some(k), None) => k,
+        (None, Some(t)) => t,
+        (None, None) => "(file)".into(),
     };
-    parse(key_path, format!("{message} `{quoted}` at line {line_no}"))
+    parse(key_path, message)
 }
 
 /// toml's messages span several lines with a source excerpt; keep the message, drop the art.
@@ -354,9 +357,27 @@ mod tests {
     }
 
     #[test]
+    fn lines_of_a_multi_line_array_are_not_tables() {
+        let text = "[wind]\nx = [\n  [1.0, 2.0],\n]\ndt_s = 1\ndt_s = 2\n";
+        let e = parse_message(text);
+        assert!(
+            e.contains("wind.dt_s: duplicate key `dt_s` at line 6"),
+            "{e}"
+        );
+    }
+
+    #[test]
     fn a_syntax_error_keeps_its_line() {
         let e = parse_message("[study]\nname = \"x\nseed = 1\n");
-        assert!(e.contains("line 2"), "{e}");
+        assert!(
+            e.contains("study.name: ") && e.contains("line 2, column"),
+            "{e}"
+        );
+        let e = parse_message("[study]\nseed = = 1\n");
+        assert!(
+            e.contains("study.seed: extra `=`") && e.contains("line 2, column 8"),
+            "{e}"
+        );
         let e = parse_message("[study\n");
         assert!(e.contains("line 1"), "{e}");
     }
