@@ -165,6 +165,29 @@ fn dev_zero_as_a_data_file_exits_2() {
 }
 
 #[test]
+fn a_device_or_a_fifo_as_a_vehicle_model_file_exits_2() {
+    let dir = scratch("vehicle_file");
+    let fifo = dir.join("car.toml");
+    mkfifo(&fifo);
+    let text = std::fs::read_to_string(repo("studies/quick.toml")).unwrap();
+    assert!(text.contains("model = \"car\"\n"));
+    let study = dir.join("quick.toml");
+    for (file, found) in [("/dev/zero", "a character device"), (s(&fifo), "a FIFO")] {
+        let edited = text.replace("model = \"car\"\n", &format!("model_file = \"{file}\"\n"));
+        std::fs::write(&study, edited).unwrap();
+        refused(
+            &dir,
+            &["check", s(&study)],
+            &[
+                "vehicles.class[0].model_file",
+                found,
+                "a vehicle model file must be a regular file",
+            ],
+        );
+    }
+}
+
+#[test]
 fn a_road_step_too_fine_to_allocate_exits_2_naming_dx_m() {
     let dir = scratch("road_dx");
     let text = std::fs::read_to_string(repo("studies/quick.toml")).unwrap();
