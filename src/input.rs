@@ -9,7 +9,7 @@
 //! [`open_regular`] or [`read_regular_to_string`]: it must be a regular file (a FIFO would block
 //! the read forever, a device such as `/dev/zero` never ends) no larger than the limit of its
 //! kind ([`FileKind`]): study files and vehicle files [`TEXT_FILE_LIMIT`] (4 MiB), CSV and
-//! Parquet data [`DATA_FILE_LIMIT`] (1 GiB).
+//! Parquet data and the library cache (its folder is the user's) [`DATA_FILE_LIMIT`] (1 GiB).
 
 use arrow_array::{Array, RecordBatch, cast::AsArray, types};
 use arrow_schema::DataType;
@@ -99,6 +99,12 @@ impl FileKind {
     };
     pub const DATA: Self = Self {
         what: "a CSV or Parquet data file",
+        limit_bytes: DATA_FILE_LIMIT,
+        limit_text: "1 GiB",
+    };
+    /// The everyday damage library's cache (`--library-cache`; written by stormlife).
+    pub const LIBRARY_CACHE: Self = Self {
+        what: "a library cache file",
         limit_bytes: DATA_FILE_LIMIT,
         limit_text: "1 GiB",
     };

@@ -16,6 +16,7 @@
 
 use super::blocks::digest;
 use super::library::{BuildSettings, Samples};
+use crate::input::{DataError, FileKind};
 use crate::output::{AtomicFile, OutputError};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -93,12 +94,17 @@ pub fn load(
     settings: BuildSettings,
 ) -> Lookup {
     let p = path(dir, key);
-    let bytes = match std::fs::read(&p) {
-        Ok(b) => b,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Lookup::Miss,
-        Err(e) => return Lookup::Unusable(format!("{}: {e}", p.display())),
+    // The folder is the user's (`--library-cache`): a FIFO or a device there is never read.
+    let text = match crate::input::read_regular_to_string(&p, FileKind::LIBRARY_CACHE) {
+        Ok(t) => t,
+        Err(DataError::Unreadable { source, .. })
+            if source.kind() == std::io::ErrorKind::NotFound =>
+        {
+            return Lookup::Miss;
+        }
+        Err(e) => return Lookup::Unusable(e.to_string()),
     };
-    match serde_json::from_slice::<Stored>(&bytes) {
+    match serde_json::from_str::<Stored>(&text) {
         Err(e) => Lookup::Unusable(format!("{}: {e}", p.display())),
         Ok(s) if s.key != key => Lookup::Unusable(format!(
             "{}: it holds library {}, not {key}",
@@ -131,4 +137,38 @@ pub fn store(dir: &Path, key: &str, samples: &Samples) -> Result<PathBuf, Output
         source,
     })?;
     file.commit()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A missing cache file is a miss; a FIFO or a folder in its place is unusable, never
+    /// read (a FIFO would block the run forever).
+    #[cfg(unix)]
+    #[test]
+    fn only_a_regular_cache_file_is_read() {
+        let dir = std::env::temp_dir().join(format!("stormlife-cache-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let settings = BuildSettings {
+            samples_per_cell: 1,
+            wind_samples: 1,
+            wind_record_s: 60.0,
+        };
+        assert!(matches!(load(&dir, "k", 1, 1, settings), Lookup::Miss));
+        let c = std::ffi::CString::new(path(&dir, "k").to_str().unwrap()).unwrap();
+        // SAFETY: a valid NUL-terminated path.
+        assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+        match load(&dir, "k", 1, 1, settings) {
+            Lookup::Unusable(why) => assert!(why.contains("a FIFO"), "{why}"),
+            _ => panic!("a FIFO is not a cache file"),
+        }
+        std::fs::remove_file(path(&dir, "k")).unwrap();
+        std::fs::create_dir(path(&dir, "k")).unwrap();
+        assert!(matches!(
+            load(&dir, "k", 1, 1, settings),
+            Lookup::Unusable(_)
+        ));
+    }
 }
