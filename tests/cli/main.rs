@@ -10,6 +10,7 @@ mod companion_studies;
 mod crossing_cli;
 mod crossing_scene;
 mod hazard_cli;
+mod hostile_input;
 mod malformed_input;
 mod malformed_physics;
 mod output_schema;

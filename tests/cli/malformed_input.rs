@@ -1,7 +1,8 @@
 //! Reference: the foundation issue's malformed-input rule: bad input exits with status 2 and one
 //! clear message naming the file, the key path or row, the value and what is allowed; no panic,
-//! no backtrace, no partial output. One case per kind of bad input; a failure while running (an
-//! unwritable output folder) exits with status 1.
+//! no backtrace, no partial output. One case per kind of bad input, an output folder under a
+//! file among them (issue #14: bad input, exit 2; `hostile_input` has the exit-1 case, a damaged
+//! block record found while running).
 
 use crate::common;
 
@@ -326,7 +327,7 @@ fn usage_errors_exit_2() {
 }
 
 #[test]
-fn a_failure_while_running_exits_1() {
+fn an_out_folder_under_a_file_exits_2() {
     let dir = common::scratch("bad_running");
     let blocker = dir.join("file");
     std::fs::write(&blocker, "not a folder").unwrap();
@@ -340,6 +341,6 @@ fn a_failure_while_running_exits_1() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert_eq!(o.status.code(), Some(1), "{}", common::stderr(&o));
-    assert!(common::stderr(&o).contains("cannot write"));
+    assert_eq!(o.status.code(), Some(2), "{}", common::stderr(&o));
+    assert!(common::stderr(&o).contains("is a file, so nothing can be made under it"));
 }
