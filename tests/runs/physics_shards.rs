@@ -118,7 +118,11 @@ fn an_edited_vehicle_file_changes_the_identity_and_the_cache_key() {
     assert_ne!(edited, original);
     std::fs::write(&vehicle, edited).unwrap();
     ok(&run(study, &b, &cache, &["--shard", "1/2"]));
-    assert_eq!(keys().len(), 2, "the edited file must give a new library key");
+    assert_eq!(
+        keys().len(),
+        2,
+        "the edited file must give a new library key"
+    );
     // The old folder's run is another run now, and the two shards are of different runs.
     refused(
         &run(study, &a, &cache, &["--shard", "0/2", "--resume"]),
