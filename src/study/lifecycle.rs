@@ -7,7 +7,7 @@ use crate::fatigue::corrosion::{
     CategoryMigration, Environment, Exposure, Orientation, PenetrationStats, Plate, Response,
     Section, Steel, penetration_stats,
 };
-use crate::fatigue::sn::SnCurve;
+use crate::fatigue::sn::{SnCurve, TailRule};
 use crate::fatigue::spectrum::Spectrum;
 use crate::sampler::Scalar;
 use crate::sampler::corrosion::{CorrosionModel, normal_correlation};
@@ -26,6 +26,12 @@ pub struct RawDetail {
     pub name: String,
     /// S-N curve of the detail when new: `aashto:C`, `aashto:E'/cutoff`, `en:71`, ...
     pub curve: String,
+    /// Below-threshold rule of the curve (and of every stage of its category migration):
+    /// `"continue"`, `"slope5"` or `"cutoff"` ([`crate::fatigue::sn::TailRule`]); default the
+    /// curve's own code's rule (AASHTO `continue`, EN 1993-1-9 `slope5`). A suffix on `curve`
+    /// (`aashto:C/cutoff`) says the same; the two must not conflict.
+    #[serde(default)]
+    pub tail: Option<String>,
     /// Uniform thinning of the member at the detail: plate thickness (mm) ...
     #[serde(default)]
     pub corroded_thickness_mm: Option<f64>,
@@ -304,7 +310,8 @@ impl Corrosion {
             .iter()
             .map(|(t, m)| {
                 let curve = match m {
-                    MigrationCurve::Curve(c) => c.clone(),
+                    // Every stage keeps the detail's below-threshold rule.
+                    MigrationCurve::Curve(c) => c.with_tail(base.tail()),
                     MigrationCurve::CategoriesDown(n) => base.categories_down(*n),
                 };
                 (*t, curve)
@@ -332,10 +339,30 @@ pub fn resolve_detail(raw: &RawDetail, ctx: &Ctx) -> Result<Detail, StudyError> 
             );
         }
     };
-    let curve = SnCurve::parse(&raw.curve).map_err(|e| {
+    let (curve, suffix) = SnCurve::parse_spec(&raw.curve).map_err(|e| {
         ctx.at("curve")
             .invalid(format!("\"{}\"", raw.curve), e.to_string())
     })?;
+    let curve = match &raw.tail {
+        None => curve,
+        Some(text) => {
+            let tail = TailRule::parse(text).ok_or_else(|| {
+                ctx.at("tail").invalid(
+                    format!("\"{text}\""),
+                    "use \"continue\", \"slope5\" or \"cutoff\"",
+                )
+            })?;
+            if let Some(s) = suffix.filter(|s| *s != tail) {
+                return Err(ctx.inconsistent(format!(
+                    "curve \"{}\" says the below-threshold rule is {} but tail = \"{}\"; give it once",
+                    raw.curve,
+                    s.name(),
+                    tail.name()
+                )));
+            }
+            curve.with_tail(tail)
+        }
+    };
     Ok(Detail {
         name: raw.name.clone(),
         curve,

@@ -274,8 +274,11 @@ impl Plan {
                 .unwrap_or_default();
             let _ = writeln!(
                 s,
-                "detail       {}: S-N curve {}{thinning}",
-                d.name, d.curve
+                "detail       {}: S-N curve {}, below threshold: {} ({}){thinning}",
+                d.name,
+                d.curve,
+                d.curve.tail().name(),
+                d.curve.tail().describe(d.curve.curve.family())
             );
         }
         let r = &self.resistance;
