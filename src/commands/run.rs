@@ -355,6 +355,26 @@ pub fn print_results(summary: &RunSummary) {
             );
         }
     }
+    if let Some(first) = summary.tail_sensitivity.first() {
+        println!(
+            "  S-N tail rule of {} (same realisations, conditional estimator; sn_tail_sensitivity.parquet):",
+            first.detail
+        );
+        for t in &summary.tail_sensitivity {
+            let e = t.sums.conditional(0);
+            println!(
+                "    {:<9} mean damage {:.4e}  P_f({} y) {:.4e} ± {:.1e}{}",
+                t.rule.name(),
+                t.mean_damage(),
+                summary.years,
+                e.pf,
+                e.pf_se,
+                if t.used { "  (used)" } else { "" }
+            );
+        }
+    } else {
+        println!("  S-N tail sensitivity: not computed for this study kind yet");
+    }
     let lives = &summary.failed_lives_y;
     let quantile = |q: f64| -> String {
         let k = (q * summary.realisations as f64).ceil() as usize;

@@ -117,7 +117,8 @@ pub const EN_CATEGORIES_MPA: [u32; 14] =
 /// * `Cutoff`: no damage below the CAFT / Δσ_D.
 ///
 /// Continuity at the knee makes the three ordered for any cycle: continue ≥ slope5 ≥ cutoff.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum TailRule {
     Continue,
     Slope5,

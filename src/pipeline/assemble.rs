@@ -12,8 +12,8 @@
 //! process, thread count, shard or restart produced each block.
 
 use super::blocks::{self, Identity, Layout, Manifest, RunFolder, RunFolderError, State};
-use super::runner::RunSummary;
-use super::tables::{self, RELIABILITY_FILE};
+use super::runner::{RunSummary, TailSums};
+use super::tables::{self, RELIABILITY_FILE, SN_TAIL_FILE};
 use crate::Result;
 use crate::lifecycle::EstimatorSums;
 use crate::output::{AtomicFile, FileMeta, OutputError};
@@ -57,6 +57,7 @@ pub(super) fn assemble(
         .collect();
     let mut damage_sum = 0.0;
     let mut failed_lives_y = Vec::new();
+    let mut tails: Option<Vec<TailSums>> = None;
     let mut rows: Vec<Vec<u64>> = Vec::with_capacity(sources.len());
     for (b, dir) in sources.iter().enumerate() {
         let b = b as u64;
@@ -70,6 +71,25 @@ pub(super) fn assemble(
         }
         damage_sum += record.damage_sum;
         failed_lives_y.extend_from_slice(&record.failed_lives_y);
+        // Zero sums from the first block's rules, then every block merged in order: the same
+        // additions as the headline sums above.
+        let totals = tails.get_or_insert_with(|| {
+            record
+                .tails
+                .iter()
+                .map(|t| TailSums::new(&t.detail, t.rule, t.used))
+                .collect()
+        });
+        if totals.len() != record.tails.len() {
+            return Err(RunFolderError::Corrupt {
+                path: blocks::record_path(dir, b),
+                reason: "its S-N tail sensitivity sums do not match block 0's".into(),
+            }
+            .into());
+        }
+        for (total, block) in totals.iter_mut().zip(&record.tails) {
+            total.merge(block);
+        }
         rows.push(record.rows);
     }
     let meta = match stop_note {
@@ -100,6 +120,18 @@ pub(super) fn assemble(
         &reliability,
         &meta,
     )?);
+    let tails = tails.unwrap_or_default();
+    if !tails.is_empty() {
+        let batch = tables::sn_tail_batch(&tails).map_err(|source| OutputError::Arrow {
+            path: out_dir.join(SN_TAIL_FILE),
+            source,
+        })?;
+        files.push(crate::output::write_batch(
+            &out_dir.join(SN_TAIL_FILE),
+            &batch,
+            &meta,
+        )?);
+    }
     files.extend(crate::output::plots::write_all(out_dir)?);
     failed_lives_y.sort_by(f64::total_cmp);
     Ok(RunSummary {
@@ -108,6 +140,7 @@ pub(super) fn assemble(
         scenarios,
         failed_lives_y,
         mean_damage_at_horizon: damage_sum / used as f64,
+        tail_sensitivity: tails,
         files,
         blocks: sources.len() as u64,
         blocks_resumed: 0,

@@ -34,6 +34,8 @@
 //! refused. The kernel drops the lock when the process dies, so a killed run never leaves a
 //! stale lock. (Where the file system does not support locks the run proceeds unlocked.)
 
+use super::runner::TailSums;
+use crate::fatigue::sn::TailRule;
 use crate::lifecycle::EstimatorSums;
 use crate::output::{AtomicFile, FileMeta, OutputError};
 use arrow_schema::Schema;
@@ -582,6 +584,37 @@ struct StoredRecord {
     scenarios: Vec<StoredSums>,
     damage_sum_bits: u64,
     failed_lives_y_bits: Vec<u64>,
+    /// S-N tail sensitivity sums (absent in blocks of study kinds that do not compute them).
+    #[serde(default)]
+    tails: Vec<StoredTail>,
+}
+
+/// One tail rule's sums as stored.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct StoredTail {
+    detail: String,
+    rule: TailRule,
+    used: bool,
+    damage_sum_bits: u64,
+    sums: StoredSums,
+}
+
+fn stored_sums(s: &EstimatorSums) -> StoredSums {
+    StoredSums {
+        realisations: s.realisations,
+        conditional_sum_bits: to_bits(&s.conditional_sum),
+        conditional_sum_sq_bits: to_bits(&s.conditional_sum_sq),
+        failures: s.failures.clone(),
+    }
+}
+
+fn sums_of(x: StoredSums) -> EstimatorSums {
+    EstimatorSums {
+        realisations: x.realisations,
+        conditional_sum: from_bits(&x.conditional_sum_bits),
+        conditional_sum_sq: from_bits(&x.conditional_sum_sq_bits),
+        failures: x.failures,
+    }
 }
 
 /// A finished block's reductions: what assembly needs besides the table rows.
@@ -596,6 +629,8 @@ pub struct BlockRecord {
     pub damage_sum: f64,
     /// Headline fatigue lives of the block's failed realisations, in index order.
     pub failed_lives_y: Vec<f64>,
+    /// The headline detail's sums under each S-N tail rule (empty if not computed).
+    pub tails: Vec<TailSums>,
 }
 
 impl BlockRecord {
@@ -606,18 +641,20 @@ impl BlockRecord {
             first_realisation: self.realisations.start,
             end_realisation: self.realisations.end,
             rows: self.rows.clone(),
-            scenarios: self
-                .sums
-                .iter()
-                .map(|s| StoredSums {
-                    realisations: s.realisations,
-                    conditional_sum_bits: to_bits(&s.conditional_sum),
-                    conditional_sum_sq_bits: to_bits(&s.conditional_sum_sq),
-                    failures: s.failures.clone(),
-                })
-                .collect(),
+            scenarios: self.sums.iter().map(stored_sums).collect(),
             damage_sum_bits: self.damage_sum.to_bits(),
             failed_lives_y_bits: to_bits(&self.failed_lives_y),
+            tails: self
+                .tails
+                .iter()
+                .map(|t| StoredTail {
+                    detail: t.detail.clone(),
+                    rule: t.rule,
+                    used: t.used,
+                    damage_sum_bits: t.damage_sum.to_bits(),
+                    sums: stored_sums(&t.sums),
+                })
+                .collect(),
         }
     }
 
@@ -626,18 +663,20 @@ impl BlockRecord {
             block: s.block,
             realisations: s.first_realisation..s.end_realisation,
             rows: s.rows,
-            sums: s
-                .scenarios
-                .into_iter()
-                .map(|x| EstimatorSums {
-                    realisations: x.realisations,
-                    conditional_sum: from_bits(&x.conditional_sum_bits),
-                    conditional_sum_sq: from_bits(&x.conditional_sum_sq_bits),
-                    failures: x.failures,
-                })
-                .collect(),
+            sums: s.scenarios.into_iter().map(sums_of).collect(),
             damage_sum: f64::from_bits(s.damage_sum_bits),
             failed_lives_y: from_bits(&s.failed_lives_y_bits),
+            tails: s
+                .tails
+                .into_iter()
+                .map(|t| TailSums {
+                    detail: t.detail,
+                    rule: t.rule,
+                    used: t.used,
+                    damage_sum: f64::from_bits(t.damage_sum_bits),
+                    sums: sums_of(t.sums),
+                })
+                .collect(),
         }
     }
 }
@@ -1173,6 +1212,7 @@ mod tests {
             sums: vec![sums.clone()],
             damage_sum: 1.0 / 3.0,
             failed_lives_y: vec![12.345_678_901_234_567],
+            tails: Vec::new(),
         };
         let json = serde_json::to_vec(&r.stored("abc")).unwrap();
         let back = BlockRecord::from_stored(serde_json::from_slice(&json).unwrap());

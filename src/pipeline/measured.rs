@@ -1,9 +1,10 @@
 //! The measured-spectrum study: truck passages with a measured stress-range spectrum per class,
 //! traffic growth, corrosion of the detail and the resistance scatter (foundation issue).
 
-use super::runner::{RealisationModel, StopRule, Table};
+use super::runner::{RealisationModel, StopRule, Table, TailSums};
 use super::tables::{self, ANNUAL_FILE, REALISATIONS_FILE};
 use crate::fatigue::corrosion::{CategoryMigration, Penetration};
+use crate::fatigue::sn::{SnCurve, TailRule};
 use crate::fatigue::spectrum::ScaledDamage;
 use crate::lifecycle::path::{cumulative_damage, fatigue_life_y};
 use crate::lifecycle::{
@@ -17,38 +18,17 @@ use crate::study::lifecycle::MeasuredSpectra;
 use arrow_array::RecordBatch;
 use arrow_schema::ArrowError;
 
-/// Everything the realisations share, built once per run.
-pub(super) struct MeasuredModel<'a> {
-    plan: &'a Plan,
-    seeds: Seeds,
+/// The damage functions and conditional estimator of the detail under one S-N tail rule.
+struct Judged {
     spectra: TruckSpectra,
-    ageing: Ageing,
     conditional: ConditionalModel,
     factors: Vec<f64>,
-    stage_labels: Vec<String>,
 }
 
-/// One realisation's draws and results.
-pub(super) struct Outcome {
-    pub index: u64,
-    pub resistance: Resistance,
-    pub traffic: TrafficDraw,
-    pub penetration: Option<Penetration>,
-    pub states: Vec<YearState>,
-    /// True cumulative damage D(y) = D_nom(y; e)/ε_A at the end of each year.
-    pub damage: Vec<f64>,
-    /// Conditional failure probability pᵢ(y).
-    pub conditional: Vec<f64>,
-    pub life_y: Option<f64>,
-}
-
-impl<'a> MeasuredModel<'a> {
-    pub(super) fn new(plan: &'a Plan, measured: &'a MeasuredSpectra) -> Self {
-        let base = plan.details[0].curve.clone();
-        let migration = match &plan.corrosion {
-            Some(c) => c.migration(&base),
-            None => CategoryMigration::none(base),
-        };
+impl Judged {
+    /// Every stage of `migration` judged under its own curve, with the conditional estimator's
+    /// closed form when every stage is the same single slope (METHOD.md §8).
+    fn new(plan: &Plan, measured: &MeasuredSpectra, migration: &CategoryMigration) -> Self {
         let stages: Vec<_> = (0..migration.stages())
             .map(|s| migration.curve(s).clone())
             .collect();
@@ -66,7 +46,6 @@ impl<'a> MeasuredModel<'a> {
             per_stage,
             shares: measured.classes.iter().map(|c| c.share).collect(),
         };
-        // Closed form when every stage is the same single slope (METHOD.md §8).
         let slopes: Vec<Option<f64>> = stages.iter().map(|c| c.single_slope()).collect();
         let single_slope = match slopes.first() {
             Some(Some(m)) if slopes.iter().all(|s| *s == Some(*m)) => Some(*m),
@@ -74,6 +53,97 @@ impl<'a> MeasuredModel<'a> {
         };
         let conditional = ConditionalModel::new(plan.resistance, single_slope);
         let factors = conditional.stress_factors();
+        Self {
+            spectra,
+            conditional,
+            factors,
+        }
+    }
+
+    /// True damage D(y) = D_nom(y; e)/ε_A of the realisation's own path (into `damage`) and
+    /// its conditional pᵢ(y), for every year or, with `horizon_only`, the last year alone.
+    fn paths(
+        &self,
+        states: &[YearState],
+        passages: &[f64],
+        resistance: &Resistance,
+        damage: &mut [f64],
+        horizon_only: bool,
+    ) -> Vec<f64> {
+        let years = states.len();
+        let load = TruckTraffic {
+            spectra: &self.spectra,
+            passages,
+        };
+        cumulative_damage(states, &load, resistance.stress_error, damage);
+        damage.iter_mut().for_each(|d| *d /= resistance.sn_factor);
+        // Nominal paths at the conditional estimator's stress factors.
+        let mut nominal = vec![0.0; years * self.factors.len()];
+        for (j, &e) in self.factors.iter().enumerate() {
+            cumulative_damage(states, &load, e, &mut nominal[j * years..(j + 1) * years]);
+        }
+        let mut at_year = vec![0.0; self.factors.len()];
+        let first = if horizon_only {
+            years.saturating_sub(1)
+        } else {
+            0
+        };
+        (first..years)
+            .map(|y| {
+                for (j, slot) in at_year.iter_mut().enumerate() {
+                    *slot = nominal[j * years + y];
+                }
+                self.conditional.probability(&at_year)
+            })
+            .collect()
+    }
+}
+
+/// Everything the realisations share, built once per run.
+pub(super) struct MeasuredModel<'a> {
+    plan: &'a Plan,
+    seeds: Seeds,
+    /// The detail under the run's own tail rule.
+    own: Judged,
+    /// The detail under each rule of [`TailRule::ALL`] but its own (None at its own place),
+    /// for the sensitivity table: the same cycles judged differently.
+    others: Vec<Option<Judged>>,
+    ageing: Ageing,
+    stage_labels: Vec<String>,
+}
+
+/// One realisation's draws and results.
+pub(super) struct Outcome {
+    pub index: u64,
+    pub resistance: Resistance,
+    pub traffic: TrafficDraw,
+    pub penetration: Option<Penetration>,
+    pub states: Vec<YearState>,
+    /// True cumulative damage D(y) = D_nom(y; e)/ε_A at the end of each year.
+    pub damage: Vec<f64>,
+    /// Conditional failure probability pᵢ(y).
+    pub conditional: Vec<f64>,
+    pub life_y: Option<f64>,
+    /// (damage, pᵢ) at the horizon under each rule of [`TailRule::ALL`].
+    pub tails: Vec<(f64, f64)>,
+}
+
+impl<'a> MeasuredModel<'a> {
+    pub(super) fn new(plan: &'a Plan, measured: &'a MeasuredSpectra) -> Self {
+        let base = plan.details[0].curve.clone();
+        let migration_of = |base: &SnCurve| match &plan.corrosion {
+            Some(c) => c.migration(base),
+            None => CategoryMigration::none(base.clone()),
+        };
+        let migration = migration_of(&base);
+        let own = Judged::new(plan, measured, &migration);
+        let others = TailRule::ALL
+            .iter()
+            .map(|&t| {
+                (t != base.tail())
+                    .then(|| Judged::new(plan, measured, &migration_of(&base.with_tail(t))))
+            })
+            .collect();
         let ageing = Ageing {
             section: plan.corrosion.as_ref().and_then(|c| c.section.clone()),
             migration,
@@ -86,10 +156,9 @@ impl<'a> MeasuredModel<'a> {
             plan,
             stage_labels,
             seeds: Seeds::new(plan.seed),
-            spectra,
+            own,
+            others,
             ageing,
-            conditional,
-            factors,
         }
     }
 
@@ -116,29 +185,28 @@ impl<'a> MeasuredModel<'a> {
         );
         let mut passages = vec![0.0; years];
         self.plan.traffic.passages(&traffic, &mut passages);
-        let load = TruckTraffic {
-            spectra: &self.spectra,
-            passages: &passages,
-        };
-
         // The realisation's own path, with its stress-model error and S-N factor.
         let mut damage = vec![0.0; years];
-        cumulative_damage(&states, &load, resistance.stress_error, &mut damage);
-        damage.iter_mut().for_each(|d| *d /= resistance.sn_factor);
+        let conditional = self
+            .own
+            .paths(&states, &passages, &resistance, &mut damage, false);
         let life_y = fatigue_life_y(&damage, resistance.miner_sum);
-
-        // Nominal paths at the conditional estimator's stress factors.
-        let mut nominal = vec![0.0; years * self.factors.len()];
-        for (j, &e) in self.factors.iter().enumerate() {
-            cumulative_damage(&states, &load, e, &mut nominal[j * years..(j + 1) * years]);
-        }
-        let mut at_year = vec![0.0; self.factors.len()];
-        let conditional = (0..years)
-            .map(|y| {
-                for (j, slot) in at_year.iter_mut().enumerate() {
-                    *slot = nominal[j * years + y];
+        let horizon = |d: &[f64], p: &[f64]| {
+            (
+                d.last().copied().unwrap_or(0.0),
+                p.last().copied().unwrap_or(0.0),
+            )
+        };
+        let mut scratch = vec![0.0; years];
+        let tails = self
+            .others
+            .iter()
+            .map(|other| match other {
+                None => horizon(&damage, &conditional),
+                Some(j) => {
+                    let p = j.paths(&states, &passages, &resistance, &mut scratch, true);
+                    horizon(&scratch, &p)
                 }
-                self.conditional.probability(&at_year)
             })
             .collect();
         Outcome {
@@ -150,6 +218,7 @@ impl<'a> MeasuredModel<'a> {
             damage,
             conditional,
             life_y,
+            tails,
         }
     }
 }
@@ -198,6 +267,18 @@ impl RealisationModel for MeasuredModel<'_> {
 
     fn headline(&self, o: &Outcome) -> (f64, Option<f64>) {
         (o.damage.last().copied().unwrap_or(0.0), o.life_y)
+    }
+
+    fn tail_rules(&self) -> Vec<TailSums> {
+        let d = &self.plan.details[0];
+        TailRule::ALL
+            .iter()
+            .map(|&t| TailSums::new(&d.name, t, t == d.curve.tail()))
+            .collect()
+    }
+
+    fn tail_values(&self, o: &Outcome) -> Vec<(f64, f64)> {
+        o.tails.clone()
     }
 
     fn stop_rule(&self) -> Option<StopRule> {

@@ -11,6 +11,7 @@
 use super::BLOCK_SIZE;
 use super::assemble;
 use super::blocks::{BlockRecord, Identity, Layout, Opened, RunFolder, Shard, TableId};
+use crate::fatigue::sn::TailRule;
 use crate::lifecycle::EstimatorSums;
 use crate::output::{FileMeta, OutputError};
 use crate::{Error, Result};
@@ -105,6 +106,17 @@ pub trait RealisationModel: Sync {
     fn failure(&self, _outcome: &Self::Outcome) -> Option<String> {
         None
     }
+    /// The S-N tail rules of the sensitivity table with zero sums (the headline detail, every
+    /// [`TailRule`], which one the run uses); empty when the study kind does not compute it.
+    fn tail_rules(&self) -> Vec<TailSums> {
+        Vec::new()
+    }
+    /// The headline detail's (damage, conditional pᵢ) at the horizon under each rule of
+    /// [`RealisationModel::tail_rules`], in that order; the used rule's entry is the outcome's
+    /// own headline damage and pᵢ.
+    fn tail_values(&self, _outcome: &Self::Outcome) -> Vec<(f64, f64)> {
+        Vec::new()
+    }
     /// The study's convergence stop rule, if it has one.
     fn stop_rule(&self) -> Option<StopRule> {
         None
@@ -189,6 +201,50 @@ impl Prefix {
     }
 }
 
+/// One S-N tail rule's running sums for `sn_tail_sensitivity.parquet`: the headline detail's
+/// damage at the horizon and its conditional pᵢ at the horizon (a one-year [`EstimatorSums`]),
+/// added realisation by realisation in index order and block by block like the headline sums,
+/// so that the row of the rule the run used equals the run's own mean damage and P_f bit for bit.
+#[derive(Debug, Clone)]
+pub struct TailSums {
+    pub detail: String,
+    pub rule: TailRule,
+    /// The rule the run's own results use.
+    pub used: bool,
+    pub damage_sum: f64,
+    pub sums: EstimatorSums,
+}
+
+impl TailSums {
+    /// Zero sums for `rule`.
+    pub fn new(detail: &str, rule: TailRule, used: bool) -> Self {
+        Self {
+            detail: detail.to_string(),
+            rule,
+            used,
+            damage_sum: 0.0,
+            sums: EstimatorSums::new(1),
+        }
+    }
+
+    /// Add one realisation's damage and conditional pᵢ at the horizon.
+    pub fn add(&mut self, damage: f64, conditional: f64) {
+        self.damage_sum += damage;
+        self.sums.add(&[conditional], std::iter::empty());
+    }
+
+    /// Add the sums of a later block.
+    pub fn merge(&mut self, other: &Self) {
+        self.damage_sum += other.damage_sum;
+        self.sums.merge(&other.sums);
+    }
+
+    /// Mean damage at the horizon over the realisations.
+    pub fn mean_damage(&self) -> f64 {
+        self.damage_sum / self.sums.realisations as f64
+    }
+}
+
 /// What a run produced, for the command's summary.
 #[derive(Debug, Clone)]
 pub struct RunSummary {
@@ -199,6 +255,9 @@ pub struct RunSummary {
     /// Sorted fatigue lives (headline scenario) of the realisations that failed.
     pub failed_lives_y: Vec<f64>,
     pub mean_damage_at_horizon: f64,
+    /// The headline detail under each S-N tail rule (empty when the study kind does not
+    /// compute it).
+    pub tail_sensitivity: Vec<TailSums>,
     pub files: Vec<PathBuf>,
     /// Blocks of the run, and how many of them an earlier process had finished.
     pub blocks: u64,
@@ -442,8 +501,12 @@ fn compute<M: RealisationModel>(
             (0..scenarios).map(|_| EstimatorSums::new(years)).collect();
         let mut damage_sum = 0.0;
         let mut failed_lives_y = Vec::new();
+        let mut tails = model.tail_rules();
         for o in &outcomes {
             model.accumulate(o, &mut sums);
+            for (t, (d, p)) in tails.iter_mut().zip(model.tail_values(o)) {
+                t.add(d, p);
+            }
             let (damage, life) = model.headline(o);
             damage_sum += damage;
             failed_lives_y.extend(life);
@@ -468,6 +531,7 @@ fn compute<M: RealisationModel>(
             sums,
             damage_sum,
             failed_lives_y,
+            tails,
         };
         folder.write_block(&record, &batches)?;
         progress.advance(outcomes.len() as u64);

@@ -1,10 +1,12 @@
 //! The life-cycle output tables: schemas (with units) and batches.
 
 use super::measured::Outcome;
+use super::runner::TailSums;
 use crate::lifecycle::EstimatorSums;
 use crate::output::{column, dimensionless};
 use arrow_array::builder::{
-    Float64Builder, StringBuilder, StringDictionaryBuilder, UInt16Builder, UInt64Builder,
+    BooleanBuilder, Float64Builder, StringBuilder, StringDictionaryBuilder, UInt16Builder,
+    UInt64Builder,
 };
 use arrow_array::types::UInt8Type;
 use arrow_array::{ArrayRef, RecordBatch};
@@ -14,6 +16,7 @@ use std::sync::Arc;
 pub const REALISATIONS_FILE: &str = "realisations.parquet";
 pub const ANNUAL_FILE: &str = "annual.parquet";
 pub const RELIABILITY_FILE: &str = "reliability.parquet";
+pub const SN_TAIL_FILE: &str = "sn_tail_sensitivity.parquet";
 
 fn f64_col(name: &str, unit: &str, nullable: bool, description: &str) -> arrow_schema::Field {
     column(name, DataType::Float64, nullable, unit, description)
@@ -183,6 +186,79 @@ pub fn reliability_schema() -> SchemaRef {
             "number of realisations",
         ),
     ]))
+}
+
+/// `sn_tail_sensitivity.parquet`: the headline detail under each S-N tail rule.
+pub fn sn_tail_schema() -> SchemaRef {
+    Arc::new(Schema::new(vec![
+        dimensionless(
+            "detail",
+            DataType::Utf8,
+            false,
+            "the headline fatigue detail (the first [[detail]])",
+        ),
+        dimensionless(
+            "tail_rule",
+            DataType::Utf8,
+            false,
+            "below-threshold rule of the S-N curve: continue, slope5 or cutoff",
+        ),
+        f64_col(
+            "mean_damage_at_horizon",
+            "1",
+            false,
+            "mean Miner damage at the end of the service life under this rule, same realisations",
+        ),
+        f64_col(
+            "pf_at_horizon",
+            "1",
+            false,
+            "P_f at the end of the service life, conditional estimator, scenario all",
+        ),
+        f64_col(
+            "pf_se_at_horizon",
+            "1",
+            false,
+            "standard error of pf_at_horizon",
+        ),
+        dimensionless(
+            "used",
+            DataType::Boolean,
+            false,
+            "true for the rule the run's own results use",
+        ),
+    ]))
+}
+
+pub(super) fn sn_tail_batch(tails: &[TailSums]) -> Result<RecordBatch, ArrowError> {
+    let mut detail = StringBuilder::new();
+    let mut rule = StringBuilder::new();
+    let (mut damage, mut pf, mut pf_se) = (
+        Float64Builder::new(),
+        Float64Builder::new(),
+        Float64Builder::new(),
+    );
+    let mut used = BooleanBuilder::new();
+    for t in tails {
+        let e = t.sums.conditional(0);
+        detail.append_value(&t.detail);
+        rule.append_value(t.rule.name());
+        damage.append_value(t.mean_damage());
+        pf.append_value(e.pf);
+        pf_se.append_value(e.pf_se);
+        used.append_value(t.used);
+    }
+    RecordBatch::try_new(
+        sn_tail_schema(),
+        vec![
+            Arc::new(detail.finish()),
+            Arc::new(rule.finish()),
+            Arc::new(damage.finish()),
+            Arc::new(pf.finish()),
+            Arc::new(pf_se.finish()),
+            Arc::new(used.finish()),
+        ],
+    )
 }
 
 pub(super) fn realisations_batch(outcomes: &[Outcome]) -> Result<RecordBatch, ArrowError> {
