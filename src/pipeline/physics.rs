@@ -24,11 +24,11 @@
 //! is 1 − Πᵢ(1 − pᵢ), evaluated in log space (`lifecycle::system::series_pf`).
 
 use super::library::Library;
-use super::runner::{RealisationModel, StopRule, Table};
+use super::runner::{RealisationModel, StopRule, Table, TailSums};
 use crate::fatigue::corrosion::{
     CategoryMigration, Exposure, Orientation, Penetration, Plate, Response, Section,
 };
-use crate::fatigue::sn::SnCurve;
+use crate::fatigue::sn::{SnCurve, TailRule};
 use crate::fatigue::spectrum::{ScaledDamage, Spectrum};
 use crate::fields::hurricane::{Passage, TrafficThresholds};
 use crate::lifecycle::loads::AnnualLoad;
@@ -153,6 +153,49 @@ struct Everyday {
     wind_hour: Vec<Vec<ScaledDamage>>,
 }
 
+/// The headline detail (the first) under another S-N tail rule, for the sensitivity table:
+/// its stages' damage functions of the everyday loads and its conditional estimator. The cycles
+/// are those of the run; only the curve judging them differs.
+struct TailAlt {
+    stages: Vec<SnCurve>,
+    /// `[road][stage]`.
+    crossing: Vec<Vec<(ScaledDamage, ScaledDamage)>>,
+    /// `[stage]`.
+    wind_hour: Vec<ScaledDamage>,
+    conditional: ConditionalModel,
+    factors: Vec<f64>,
+}
+
+/// The annual load of the headline detail in scenario `all` under tail rule `rule` (index into
+/// [`TailRule::ALL`]): the same exposure as [`Load`] with the detail's [`TailAlt`] curves.
+struct TailLoad<'m> {
+    alt: &'m TailAlt,
+    rule: usize,
+    road_by_year: &'m [usize],
+    crossings: &'m [f64],
+    hours: &'m [f64],
+    storms: &'m [StormDamage],
+}
+
+impl AnnualLoad for TailLoad<'_> {
+    fn damage(&self, year: u32, k: f64, stage: usize) -> f64 {
+        let y = year as usize - 1;
+        let (plus, minus) = &self.alt.crossing[self.road_by_year[y]][stage];
+        let mut total = self.crossings[y] * (plus.damage(k) - minus.damage(k)).max(0.0);
+        total += self.hours[y] * self.alt.wind_hour[stage].damage(k);
+        total += self
+            .storms
+            .iter()
+            .filter(|s| s.year + 1 == year)
+            .map(|s| {
+                let (plus, minus) = &s.tails[self.rule][stage];
+                (plus.damage(k) - minus.damage(k)).max(0.0)
+            })
+            .sum::<f64>();
+        total
+    }
+}
+
 /// A storm as the damage paths see it: per detail and stage, plus and minus damage functions
 /// (plus: the wind-only passage and the storm's crossings with the vehicle; minus: the same
 /// crossings' wind alone).
@@ -160,6 +203,8 @@ struct StormDamage {
     year: u32,
     hours: f64,
     by_detail: Vec<Vec<(ScaledDamage, ScaledDamage)>>,
+    /// `[rule][stage]`: the headline detail under each other tail rule (empty at the run's).
+    tails: Vec<Vec<(ScaledDamage, ScaledDamage)>>,
 }
 
 impl StormDamage {
@@ -202,6 +247,9 @@ pub struct Outcome {
     pub conditional: Vec<Vec<Vec<f64>>>,
     /// `[scenario][detail, then system]` fatigue life (years).
     pub life_y: Vec<Vec<Option<f64>>>,
+    /// (damage, pᵢ) at the horizon of the headline detail, scenario `all`, under each rule of
+    /// [`TailRule::ALL`].
+    pub tails: Vec<(f64, f64)>,
 }
 
 /// The physics study's shared model.
@@ -221,6 +269,8 @@ pub struct PhysicsModel<'a> {
     storms: &'a dyn StormSolver,
     conditional: ConditionalModel,
     factors: Vec<f64>,
+    /// Per rule of [`TailRule::ALL`], the headline detail under it (None: the run's own rule).
+    tail_alts: Vec<Option<TailAlt>>,
 }
 
 /// The annual load of one detail in one scenario of one realisation.
@@ -363,7 +413,59 @@ impl<'a> PhysicsModel<'a> {
         };
         let conditional = ConditionalModel::new(plan.resistance, single_slope);
         let factors = conditional.stress_factors();
+        let tail_alts = match plan.details.first() {
+            None => Vec::new(),
+            Some(first) => {
+                let hour = library.wind_hour();
+                let road_spectra: Vec<_> = (0..library.layout.roads.len())
+                    .map(|r| library.crossing_spectra(r, &library.layout.wind.probability))
+                    .collect();
+                TailRule::ALL
+                    .iter()
+                    .map(|&t| {
+                        (t != first.curve.tail()).then(|| {
+                            let detail = Detail {
+                                curve: first.curve.with_tail(t),
+                                ..first.clone()
+                            };
+                            let stages = DetailModel::new(&detail, plan).stages;
+                            let slopes: Vec<Option<f64>> =
+                                stages.iter().map(SnCurve::single_slope).collect();
+                            let single = match slopes.first() {
+                                Some(Some(m)) if slopes.iter().all(|s| *s == Some(*m)) => Some(*m),
+                                _ => None,
+                            };
+                            let conditional = ConditionalModel::new(plan.resistance, single);
+                            TailAlt {
+                                crossing: road_spectra
+                                    .iter()
+                                    .map(|(plus, minus)| {
+                                        stages
+                                            .iter()
+                                            .map(|c| {
+                                                (
+                                                    ScaledDamage::new(&plus[0], c),
+                                                    ScaledDamage::new(&minus[0], c),
+                                                )
+                                            })
+                                            .collect()
+                                    })
+                                    .collect(),
+                                wind_hour: stages
+                                    .iter()
+                                    .map(|c| ScaledDamage::new(&hour[0], c))
+                                    .collect(),
+                                factors: conditional.stress_factors(),
+                                conditional,
+                                stages,
+                            }
+                        })
+                    })
+                    .collect()
+            }
+        };
         Ok(Self {
+            tail_alts,
             plan,
             seeds: Seeds::new(plan.seed),
             detail_names: plan.details.iter().map(|d| d.name.clone()).collect(),
@@ -437,6 +539,20 @@ impl<'a> PhysicsModel<'a> {
                     .collect()
             })
             .collect();
+        let tails = self
+            .tail_alts
+            .iter()
+            .map(|alt| match (alt, response.wind_only.first(), plus.first()) {
+                (Some(alt), Some(wind), Some(plus)) => {
+                    let with = Spectrum::weighted_union([(1.0, wind), (1.0, plus)]);
+                    alt.stages
+                        .iter()
+                        .map(|c| (ScaledDamage::new(&with, c), ScaledDamage::new(&minus[0], c)))
+                        .collect()
+                }
+                _ => Vec::new(),
+            })
+            .collect();
         let window_h = p.mean_speed_mps.len() as f64 * p.dt_s / 3600.0;
         let peak = p.mean_speed_mps.iter().copied().fold(0.0, f64::max);
         Ok((
@@ -444,6 +560,7 @@ impl<'a> PhysicsModel<'a> {
                 year: event.year,
                 hours: window_h,
                 by_detail,
+                tails,
             },
             response,
             hours,
@@ -583,6 +700,43 @@ impl<'a> PhysicsModel<'a> {
             life_y.push(sl);
         }
 
+        // The headline detail, scenario `all`, under every tail rule: the run's own values for
+        // its rule, the same loads judged by the other curves for the others.
+        let tails = self
+            .tail_alts
+            .iter()
+            .enumerate()
+            .map(|(rule, alt)| match alt {
+                None => (
+                    damage[0][0].last().copied().unwrap_or(0.0),
+                    conditional[0][0].last().copied().unwrap_or(0.0),
+                ),
+                Some(alt) => {
+                    let load = TailLoad {
+                        alt,
+                        rule,
+                        road_by_year: &self.road_by_year,
+                        crossings: &crossings,
+                        hours: &hours,
+                        storms: &storms,
+                    };
+                    let r = &resistance[0];
+                    let mut path = vec![0.0; years];
+                    cumulative_damage(&states[0], &load, r.stress_error, &mut path);
+                    let d = path.last().copied().unwrap_or(0.0) / r.sn_factor;
+                    let at: Vec<f64> = alt
+                        .factors
+                        .iter()
+                        .map(|&e| {
+                            cumulative_damage(&states[0], &load, e, &mut path);
+                            path.last().copied().unwrap_or(0.0)
+                        })
+                        .collect();
+                    (d, alt.conditional.probability(&at))
+                }
+            })
+            .collect();
+
         // Damage by source (scenario `all`), and the event rows.
         let damage_by_source: Vec<[Vec<f64>; 3]> = (0..nd)
             .map(|d| {
@@ -629,6 +783,7 @@ impl<'a> PhysicsModel<'a> {
             damage_by_source,
             conditional,
             life_y,
+            tails,
         })
     }
 }
@@ -690,6 +845,20 @@ impl RealisationModel for PhysicsModel<'_> {
                 sums[s * (nd + 1) + d].add(&o.conditional[s][d], failed.into_iter());
             }
         }
+    }
+
+    fn tail_rules(&self) -> Vec<TailSums> {
+        match self.plan.details.first() {
+            Some(d) if !self.tail_alts.is_empty() => TailRule::ALL
+                .iter()
+                .map(|&t| TailSums::new(&d.name, t, t == d.curve.tail()))
+                .collect(),
+            _ => Vec::new(),
+        }
+    }
+
+    fn tail_values(&self, outcome: &Realised) -> Vec<(f64, f64)> {
+        outcome.as_ref().map(|o| o.tails.clone()).unwrap_or_default()
     }
 
     /// The stop rule judges the series system of scenario `all` (every load and corrosion).
