@@ -90,6 +90,30 @@ def main(dirs):
             per = rel.group_by(*keys).agg(pl.len().alias("n"))
             if per["n"].n_unique() != 1:
                 fail(f"{d}: estimators cover different years: {per}")
+        if "sn_tail_sensitivity.parquet" in frames:
+            t = frames["sn_tail_sensitivity.parquet"]
+            want = ["detail", "tail_rule", "mean_damage_at_horizon", "pf_at_horizon", "pf_se_at_horizon", "used"]
+            if t.columns != want:
+                fail(f"{d}: sn_tail_sensitivity.parquet columns {t.columns}, expected {want}")
+            if sorted(t["tail_rule"].to_list()) != ["continue", "cutoff", "slope5"] or t["used"].sum() != 1:
+                fail(f"{d}: sn_tail_sensitivity.parquet must hold continue, slope5 and cutoff, one of them used")
+            if not t["pf_at_horizon"].is_between(0.0, 1.0).all() or not (t["mean_damage_at_horizon"] >= 0).all():
+                fail(f"{d}: sn_tail_sensitivity.parquet P_f outside [0, 1] or negative damage")
+            by = {r["tail_rule"]: r for r in t.iter_rows(named=True)}
+            # The same cycles judged by curves that coincide above the knee: continue >= slope5 >= cutoff.
+            tol = 1 + 1e-12
+            if not (by["continue"]["mean_damage_at_horizon"] * tol >= by["slope5"]["mean_damage_at_horizon"]
+                    and by["slope5"]["mean_damage_at_horizon"] * tol >= by["cutoff"]["mean_damage_at_horizon"]):
+                fail(f"{d}: sn_tail_sensitivity.parquet damage not ordered continue >= slope5 >= cutoff")
+            if "reliability.parquet" in frames and "detail" in frames["reliability.parquet"].columns:
+                used = t.filter(pl.col("used")).row(0, named=True)
+                rel = frames["reliability.parquet"]
+                own = rel.filter(
+                    (pl.col("scenario") == "all") & (pl.col("detail") == used["detail"])
+                    & (pl.col("estimator") == "conditional") & (pl.col("year") == rel["year"].max())
+                )
+                if own.height != 1 or own["pf"][0] != used["pf_at_horizon"] or own["pf_se"][0] != used["pf_se_at_horizon"]:
+                    fail(f"{d}: the used tail rule's P_f differs from reliability.parquet's")
         if "events.parquet" in frames:
             e = frames["events.parquet"]
             hours = e["open_h"] + e["restricted_h"] + e["closed_h"]

@@ -542,16 +542,18 @@ impl<'a> PhysicsModel<'a> {
         let tails = self
             .tail_alts
             .iter()
-            .map(|alt| match (alt, response.wind_only.first(), plus.first()) {
-                (Some(alt), Some(wind), Some(plus)) => {
-                    let with = Spectrum::weighted_union([(1.0, wind), (1.0, plus)]);
-                    alt.stages
-                        .iter()
-                        .map(|c| (ScaledDamage::new(&with, c), ScaledDamage::new(&minus[0], c)))
-                        .collect()
-                }
-                _ => Vec::new(),
-            })
+            .map(
+                |alt| match (alt, response.wind_only.first(), plus.first()) {
+                    (Some(alt), Some(wind), Some(plus)) => {
+                        let with = Spectrum::weighted_union([(1.0, wind), (1.0, plus)]);
+                        alt.stages
+                            .iter()
+                            .map(|c| (ScaledDamage::new(&with, c), ScaledDamage::new(&minus[0], c)))
+                            .collect()
+                    }
+                    _ => Vec::new(),
+                },
+            )
             .collect();
         let window_h = p.mean_speed_mps.len() as f64 * p.dt_s / 3600.0;
         let peak = p.mean_speed_mps.iter().copied().fold(0.0, f64::max);
@@ -858,7 +860,10 @@ impl RealisationModel for PhysicsModel<'_> {
     }
 
     fn tail_values(&self, outcome: &Realised) -> Vec<(f64, f64)> {
-        outcome.as_ref().map(|o| o.tails.clone()).unwrap_or_default()
+        outcome
+            .as_ref()
+            .map(|o| o.tails.clone())
+            .unwrap_or_default()
     }
 
     /// The stop rule judges the series system of scenario `all` (every load and corrosion).
