@@ -453,9 +453,9 @@ impl fmt::Display for SnCurve {
             Curve::Aashto { category, .. } => write!(f, "aashto:{}{suffix}", category.name()),
             Curve::Eurocode {
                 delta_sigma_c_mpa,
-                gamma_mf,
+                gamma_mf: 1.0,
                 ..
-            } if gamma_mf == 1.0 => write!(f, "en:{delta_sigma_c_mpa}{suffix}"),
+            } => write!(f, "en:{delta_sigma_c_mpa}{suffix}"),
             Curve::Eurocode {
                 delta_sigma_c_mpa,
                 gamma_mf,
