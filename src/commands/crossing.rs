@@ -119,7 +119,7 @@ pub struct Args {
     /// Deck stations (m) of the displacement output, comma-separated; default L/4, L/2, 3L/4.
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     pub points_m: Option<Vec<f64>>,
-    /// S-N curve of the damage: aashto:<A|B|B'|C|C'|D|E|E'>[/cutoff|/second_slope] or en:<36..160>.
+    /// S-N curve of the damage: aashto:<A|B|B'|C|C'|D|E|E'> or en:<36..160>, optionally /continue, /slope5 or /cutoff (below-threshold rule; default the code's own: AASHTO continue, EN slope5).
     #[arg(long)]
     pub curve: Option<String>,
 }

@@ -22,7 +22,7 @@ pub struct Args {
     /// Column holding the stress (MPa).
     #[arg(long, default_value = "stress_mpa")]
     pub column: String,
-    /// S-N curve for the damage: aashto:<A|B|B'|C|C'|D|E|E'>[/continue|/cutoff|/second_slope] or en:<36..160>.
+    /// S-N curve for the damage: aashto:<A|B|B'|C|C'|D|E|E'> or en:<36..160>, optionally /continue, /slope5 or /cutoff (below-threshold rule; default the code's own: AASHTO continue, EN slope5).
     #[arg(long)]
     pub curve: Option<String>,
     /// Write the cycles (range, mean, count, start and end index) here: .parquet or .csv.

@@ -147,7 +147,7 @@ mod tests {
         fn scaled_damage_equals_direct_sum(
             pairs in proptest::collection::vec((1.0f64..200.0, 0.1f64..1e4), 1..40),
             k in 0.3f64..3.0,
-            curve in prop::sample::select(vec!["aashto:C", "aashto:E'/cutoff", "aashto:B/second_slope", "en:71", "en:36"]),
+            curve in prop::sample::select(vec!["aashto:C", "aashto:E'/cutoff", "aashto:B/second_slope", "aashto:C/slope5", "en:71", "en:71/continue", "en:36/cutoff"]),
         ) {
             let curve = SnCurve::parse(curve).unwrap();
             let spectrum = Spectrum::from_pairs(pairs.iter().copied());
