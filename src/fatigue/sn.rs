@@ -171,13 +171,15 @@ impl TailRule {
 
     /// The rule of the curve's own code when the study does not name one:
     ///
-    /// * AASHTO: `Continue`. AASHTO LRFD Art. 6.6.1.2.5 gives infinite life only when the
-    ///   maximum stress range is at most (ΔF)_TH (Fatigue I, with (ΔF)_TH/2 against
-    ///   γ(Δf) of the Fatigue I load, eq. 6.6.1.2.5-1); otherwise the finite-life resistance is
-    ///   the straight line (A/N)^(1/3) (eq. 6.6.1.2.5-2), with no threshold and no second slope.
-    ///   Its commentary reads that under variable amplitude, once some ranges exceed the
-    ///   threshold, ranges below it contribute to damage too (C6.6.1.2.5; wording not
-    ///   confirmed here). AASHTO has no slope-5 branch, so the straight line is the code's rule.
+    /// * AASHTO: `Continue`. AASHTO LRFD Art. 6.6.1.2.5 grants infinite life only when the
+    ///   largest (Fatigue I) stress range stays within the constant-amplitude fatigue threshold
+    ///   (ΔF)_TH; otherwise the nominal resistance is the finite-life straight line
+    ///   (ΔF)_n = (A/N)^(1/3) (Fatigue II), with no threshold, no second slope and no cut-off
+    ///   (equation numbers not confirmed here). Its commentary (C6.6.1.2.5) reads that under
+    ///   variable amplitude, once some ranges exceed the threshold, ranges below it contribute
+    ///   to damage too (wording not confirmed here). The code has no slope-5 branch, so the
+    ///   continued straight line is its rule; this also keeps every AASHTO study's results as
+    ///   they were before the rule was named.
     /// * EN 1993-1-9: `Slope5` (§7.1(3), Fig. 7.1, eqs. 7.2–7.3).
     pub fn default_for(family: Family) -> Self {
         match family {
@@ -276,7 +278,7 @@ fn segments_for(k3: f64, knee_mpa: f64, knee_cycles: f64, tail: TailRule) -> Vec
 }
 
 impl SnCurve {
-    /// AASHTO LRFD Art. 6.6.1.2.5: N = A·S⁻³ (eq. 6.6.1.2.5-2 solved for N), knee at the CAFT
+    /// AASHTO LRFD Art. 6.6.1.2.5: N = A·S⁻³ ((ΔF)_n = (A/N)^(1/3) solved for N), knee at the CAFT
     /// (N_T = A·CAFT⁻³), below it `tail` ([`TailRule`]).
     pub fn aashto(category: AashtoCategory, tail: TailRule) -> Self {
         let a = category.constant_mpa3();
