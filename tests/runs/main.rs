@@ -9,5 +9,6 @@ mod physics_closed_form;
 mod physics_quick;
 mod physics_shards;
 mod shards_resume_merge;
+mod sn_tail;
 mod stop_rule;
 mod thread_count_determinism;
