@@ -47,6 +47,24 @@ pub fn read_parquet(path: &Path) -> Vec<arrow_array::RecordBatch> {
 }
 
 /// A Float64 column of a file, concatenated over batches.
+/// The strings of a Utf8 column of one batch.
+pub fn strings(batch: &arrow_array::RecordBatch, name: &str) -> Vec<String> {
+    use arrow_array::Array;
+    use arrow_array::cast::AsArray;
+    let c = batch.column_by_name(name).unwrap().as_string::<i32>();
+    (0..c.len()).map(|i| c.value(i).to_string()).collect()
+}
+
+/// The values of a Float64 column of one batch.
+pub fn floats(batch: &arrow_array::RecordBatch, name: &str) -> Vec<f64> {
+    use arrow_array::cast::AsArray;
+    let c = batch
+        .column_by_name(name)
+        .unwrap()
+        .as_primitive::<arrow_array::types::Float64Type>();
+    (0..c.len()).map(|i| c.value(i)).collect()
+}
+
 pub fn f64_column(path: &Path, name: &str) -> Vec<f64> {
     use arrow_array::cast::AsArray;
     read_parquet(path)

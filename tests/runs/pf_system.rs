@@ -10,29 +10,16 @@
 //!   with no failure it is 1 − 0.05^(1/N) (closed form, 1e-14 relative), and the run summary
 //!   prints the bound instead of `0 ± 0`.
 
+use arrow_array::Array;
 use arrow_array::cast::AsArray;
 use arrow_array::types::{Float64Type, UInt16Type, UInt64Type};
-use arrow_array::{Array, RecordBatch};
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
 
 const N: u64 = 6;
 
-fn read(path: &Path) -> Vec<RecordBatch> {
-    let file = std::fs::File::open(path).unwrap();
-    parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file)
-        .unwrap()
-        .build()
-        .unwrap()
-        .collect::<Result<_, _>>()
-        .unwrap()
-}
-
-fn strings(batch: &RecordBatch, name: &str) -> Vec<String> {
-    let c = batch.column_by_name(name).unwrap().as_string::<i32>();
-    (0..c.len()).map(|i| c.value(i).to_string()).collect()
-}
+use crate::common::{read_parquet as read, strings};
 
 #[test]
 fn system_and_upper_bound_on_the_quick_study() {

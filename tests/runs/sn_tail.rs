@@ -10,43 +10,12 @@
 //! * `stormlife check` prints the rule; a suffix contradicting `tail` exits 2.
 
 use arrow_array::cast::AsArray;
-use arrow_array::types::{Float64Type, UInt16Type};
-use arrow_array::{Array, RecordBatch};
+use arrow_array::types::UInt16Type;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 const N: u64 = 300;
 
-fn read(path: &Path) -> Vec<RecordBatch> {
-    let file = std::fs::File::open(path).unwrap();
-    parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file)
-        .unwrap()
-        .build()
-        .unwrap()
-        .collect::<Result<_, _>>()
-        .unwrap()
-}
-
-fn strings(batch: &RecordBatch, name: &str) -> Vec<String> {
-    let c = batch.column_by_name(name).unwrap().as_string::<i32>();
-    (0..c.len()).map(|i| c.value(i).to_string()).collect()
-}
-
-fn floats(batch: &RecordBatch, name: &str) -> Vec<f64> {
-    let c = batch
-        .column_by_name(name)
-        .unwrap()
-        .as_primitive::<Float64Type>();
-    (0..c.len()).map(|i| c.value(i)).collect()
-}
-
-fn stormlife(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_stormlife"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap()
-}
+use crate::common::{floats, read_parquet as read, stormlife, strings};
 
 /// The measured-spectrum study with its detail's curve line replaced by `curve_lines`, written
 /// to the test's temporary folder (data files by absolute path).
