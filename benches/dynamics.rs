@@ -33,7 +33,9 @@ use std::f64::consts::PI;
 use stormlife::aero::{
     Coupling, FlutterDerivatives, SectionCoefficients, VehicleAeroCurves, WindSide,
 };
-use stormlife::dynamics::oracle::{gaussian_process, synthetic_cable_stayed_deck};
+use stormlife::dynamics::oracle::{
+    gaussian_process, synthetic_cable_stayed_deck, synthetic_deck_section,
+};
 use stormlife::dynamics::{
     CoupledSolver, DeckAero, ForcingSettings, HurricaneForcing, MinerSums, ModalPassage, ModalWind,
     PassageOptions, RoadTrack, SolverOptions, StressSink, VehicleRun, WindInput,
@@ -90,16 +92,7 @@ fn on_cpu(name: &str, n: u32, steps: u64, mut f: impl FnMut()) {
 }
 
 fn section() -> SectionCoefficients {
-    SectionCoefficients {
-        width_m: 23.0,
-        depth_m: 4.0,
-        drag: 1.0,
-        lift: -0.1,
-        moment: 0.02,
-        drag_slope: 0.0,
-        lift_slope: 3.5,
-        moment_slope: 1.1,
-    }
+    synthetic_deck_section()
 }
 
 /// A "good" road (Cai group class, φ(n₀) = 8e-6 m³/cycle at n₀ = 1/2π, n⁻², 0.01–3 cycle/m)

@@ -1205,8 +1205,8 @@ impl<'a> CoupledSolver<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::aero::{Coupling, FlutterDerivatives, SectionCoefficients, VehicleAeroCurves};
-    use crate::dynamics::oracle::synthetic_cable_stayed_deck;
+    use crate::aero::{Coupling, FlutterDerivatives, VehicleAeroCurves};
+    use crate::dynamics::oracle::{synthetic_cable_stayed_deck, synthetic_deck_section};
     use crate::dynamics::sink::StressRecorder;
     use crate::dynamics::{DeckAero, ModalWind, RoadTrack, WindInput};
     use crate::vehicles::{Builtin, Direction};
@@ -1224,16 +1224,7 @@ mod tests {
             "this CPU has no AVX: the vector build cannot be compared"
         );
         let deck = synthetic_cable_stayed_deck(40);
-        let s = SectionCoefficients {
-            width_m: 23.0,
-            depth_m: 4.0,
-            drag: 1.0,
-            lift: -0.1,
-            moment: 0.02,
-            drag_slope: 0.0,
-            lift_slope: 3.5,
-            moment_slope: 1.1,
-        };
+        let s = synthetic_deck_section();
         let aero = DeckAero::new(
             &deck,
             s,

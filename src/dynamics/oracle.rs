@@ -440,6 +440,22 @@ pub fn gaussian_process(
     buf.iter().take(n_steps).map(|c| c.re).collect()
 }
 
+/// Quasi-steady section coefficients of the [`synthetic_cable_stayed_deck`] (B = 23 m,
+/// D = 4 m; *illustrative* values of a streamlined box: C_D 1.0, C_L −0.1, C_M 0.02, slopes
+/// C_L′ 3.5 and C_M′ 1.1 per rad), shared by the tests and benches that put it in wind.
+pub fn synthetic_deck_section() -> crate::aero::SectionCoefficients {
+    crate::aero::SectionCoefficients {
+        width_m: 23.0,
+        depth_m: 4.0,
+        drag: 1.0,
+        lift: -0.1,
+        moment: 0.02,
+        drag_slope: 0.0,
+        lift_slope: 3.5,
+        moment_slope: 1.1,
+    }
+}
+
 /// A synthetic deck like the default cable-stayed bridge for the benches: 678 m long, 23 m
 /// wide, `modes` modes with frequencies spaced geometrically from 0.2 to 3 Hz, alternating
 /// vertical, torsional and lateral sine shapes of increasing order on 121 nodes, 0.5 %

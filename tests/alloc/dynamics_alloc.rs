@@ -6,10 +6,8 @@
 //! durations, and the wind-only passage run for two durations. The counts must be equal.
 
 use crate::allocations;
-use stormlife::aero::{
-    Coupling, FlutterDerivatives, SectionCoefficients, VehicleAeroCurves, WindSide,
-};
-use stormlife::dynamics::oracle::synthetic_cable_stayed_deck;
+use stormlife::aero::{Coupling, FlutterDerivatives, VehicleAeroCurves, WindSide};
+use stormlife::dynamics::oracle::{synthetic_cable_stayed_deck, synthetic_deck_section};
 use stormlife::dynamics::{
     CoupledSolver, DeckAero, ModalWind, NoSink, PassageOptions, RoadTrack, SolverOptions,
     VehicleRun, WindInput, solve_passage,
@@ -19,16 +17,7 @@ use stormlife::vehicles::{Builtin, Direction};
 #[test]
 fn solver_loops_allocate_nothing() {
     let deck = synthetic_cable_stayed_deck(40);
-    let s = SectionCoefficients {
-        width_m: 23.0,
-        depth_m: 4.0,
-        drag: 1.0,
-        lift: -0.1,
-        moment: 0.02,
-        drag_slope: 0.0,
-        lift_slope: 3.5,
-        moment_slope: 1.1,
-    };
+    let s = synthetic_deck_section();
     let aero = DeckAero::new(
         &deck,
         s,

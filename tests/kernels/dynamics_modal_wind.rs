@@ -32,7 +32,9 @@ use stormlife::aero::{SectionCoefficients, WindSide};
 use stormlife::dynamics::modal_wind::{
     DEFAULT_NODE_RATIO, DEFAULT_PASSAGE_NODE_TOLERANCE, SpeedInterpolation, SpeedModel,
 };
-use stormlife::dynamics::oracle::{sdof_variance, synthetic_cable_stayed_deck};
+use stormlife::dynamics::oracle::{
+    sdof_variance, synthetic_cable_stayed_deck, synthetic_deck_section,
+};
 use stormlife::dynamics::{
     DeckAero, ForcingSettings, HurricaneForcing, MinerSums, ModalPassage, ModalWind, NodalWind,
     PassageOptions, StressRecorder, solve_modal_passage,
@@ -55,16 +57,7 @@ fn turbulence() -> Turbulence {
 }
 
 fn section() -> SectionCoefficients {
-    SectionCoefficients {
-        width_m: 23.0,
-        depth_m: 4.0,
-        drag: 1.0,
-        lift: -0.1,
-        moment: 0.02,
-        drag_slope: 0.0,
-        lift_slope: 3.5,
-        moment_slope: 1.1,
-    }
+    synthetic_deck_section()
 }
 
 /// Forces only (no self-excited terms): the comparisons are of the forcing itself.

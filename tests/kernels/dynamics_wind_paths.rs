@@ -14,7 +14,9 @@
 //!    range.
 
 use stormlife::aero::{Coupling, FlutterDerivatives, SectionCoefficients, WindSide};
-use stormlife::dynamics::oracle::{gaussian_process, synthetic_cable_stayed_deck};
+use stormlife::dynamics::oracle::{
+    gaussian_process, synthetic_cable_stayed_deck, synthetic_deck_section,
+};
 use stormlife::dynamics::{
     CoupledSolver, DeckAero, ModalWind, NodalWind, PassageOptions, SolverOptions, StressRecorder,
     WindInput, solve_passage,
@@ -22,16 +24,7 @@ use stormlife::dynamics::{
 use stormlife::random::{Purpose, stream};
 
 fn section() -> SectionCoefficients {
-    SectionCoefficients {
-        width_m: 23.0,
-        depth_m: 4.0,
-        drag: 1.0,
-        lift: -0.1,
-        moment: 0.02,
-        drag_slope: 0.0,
-        lift_slope: 3.5,
-        moment_slope: 1.1,
-    }
+    synthetic_deck_section()
 }
 
 #[test]
