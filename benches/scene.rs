@@ -157,7 +157,14 @@ fn scene(c: &mut Criterion) {
                 .replacen("\nmodes = 30", "\nmodes = 40", 1);
         assert!(text.contains("\nmodes = 40"));
         let raw = parse_raw(&path, &text).unwrap();
-        let scene40 = Scene::from_raw(&raw, &path, text, None).unwrap();
+        let plan = stormlife::study::physics::resolve_scene(
+            &raw,
+            raw.seed(None),
+            None,
+            &stormlife::study::Ctx::root(&path),
+        )
+        .unwrap();
+        let scene40 = Scene::from_plan(&plan, &path, text).unwrap();
         assert_eq!(scene40.deck.modes(), 40);
         assert_eq!(scene40.deck.details(), 3);
         let synth40 = scene40.road_synthesizer(RoadClass::Good).unwrap();

@@ -168,12 +168,7 @@ pub struct PhysicsSetup {
 impl PhysicsSetup {
     /// Build the scene and the library layout of a physics plan.
     pub fn new(plan: &Plan, physics: &crate::study::physics::PhysicsPlan) -> Result<Self> {
-        let scene = crate::scene::Scene::from_raw(
-            &physics.raw,
-            &plan.path,
-            plan.text.clone(),
-            Some(plan.seed),
-        )?;
+        let scene = crate::scene::Scene::from_plan(&physics.scene, &plan.path, plan.text.clone())?;
         // Without [hurricanes] there are no storms, and the everyday traffic rules take the
         // METHOD.md §6 thresholds.
         let thresholds = scene
@@ -224,7 +219,7 @@ impl PhysicsSetup {
             physics.library.seed.unwrap_or(plan.seed),
             plan.service_life_y,
             &names,
-            &self.scene.data_files,
+            &plan.data_files,
         )
     }
 
@@ -434,7 +429,7 @@ fn physics_run(
     let layout = &setup.layout;
     let simulator = setup.simulator(lib.wind_record_s)?;
     let names: Vec<String> = plan.details.iter().map(|d| d.name.clone()).collect();
-    let meta = with_data_files(file_meta(plan), &scene.data_files);
+    let meta = file_meta(plan);
     let curves: Vec<_> = plan.details.iter().map(|d| d.curve.clone()).collect();
     let cells = library::crossing_cells(layout).len();
     let settings = library::BuildSettings {

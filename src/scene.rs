@@ -37,19 +37,8 @@
 //!   lane (METHOD.md §7) with class, gross weight and speed; a lane carries its share of its
 //!   direction's volume.
 //!
-//! # Traffic in a storm (METHOD.md §6)
-//! [`StormTimeline`]: the bridge is **closed** from the first to the last passage sample with
-//! Ū ≥ `close_mps` and **restricted** (no high-profile class) from the first to the last
-//! sample with Ū ≥ `restrict_mps`, outside the closure; open otherwise. Once closed or
-//! restricted it stays so until the wind has dropped for good (authorities do not reopen a
-//! bridge in the eye of the storm; *assumed*). This differs from
-//! [`crate::fields::hurricane::traffic_hours`], which counts samples (the eye counts as open).
-//! The volume is `evacuation_factor` × the everyday volume before the closure (before the
-//! peak wind if the bridge never closes) and `after_factor` × it afterwards. A vehicle is let
-//! on only if its whole time on the deck, front axle on to rear axle off, falls outside every
-//! interval its class is barred from (arrivals are sampled for the whole passage, then
-//! thinned: a thinned Poisson stream is Poisson).
-//!
+//! # Storms with traffic
+//! The traffic rules over a passage are [`crate::vehicles::storm_traffic`]'s.
 //! [`Scene::solve_hurricane`] solves the passage in time: the closed interval wind only
 //! ([`solve_passage`], or the coupled solver without vehicles for a `full` aeroelastic
 //! coupling), the open and restricted hours as consecutive traffic windows of
@@ -75,8 +64,7 @@ use crate::fields::FieldError;
 use crate::fields::csd::{
     CrossSpectralMatrix, SpectralFactor, SynthesisGrid, SynthesisWorkspace, Synthesizer,
 };
-use crate::fields::evolutionary::{EvolutionaryWind, UniformlyModulatedWind};
-use crate::fields::hurricane::{Passage, Storm, TrafficThresholds};
+use crate::fields::hurricane::{Passage, Storm};
 use crate::fields::road::{
     CAI_N0, Fault, RoadClass, RoadConvention, RoadRoughness, RoadSynthesizer, RoadWorkspace,
     TrackCoherence,
@@ -86,15 +74,14 @@ use crate::fields::stationary::PointSpectra;
 use crate::sampler::hazard::StormEvent;
 use crate::sampler::traffic::TrafficVolume;
 use crate::structure::{DeckShape, ModalDeck, analyse};
-use crate::study::aero::{AeroSettings, resolve_aero};
-use crate::study::bridge::resolve_bridge;
+use crate::study::Ctx;
+use crate::study::aero::AeroSettings;
 use crate::study::fields::{
-    Fluctuations, HurricaneSettings, RoadSettings, Site, StormWindow, WindSettings, missing,
-    resolve_hurricanes, resolve_road, resolve_site, resolve_wind,
+    HurricaneSettings, RoadSettings, Site, StormWindow, WindSettings, missing,
 };
-use crate::study::lifecycle::{resolve_detail, resolve_traffic};
-use crate::study::vehicles::{Lane, StormTraffic, VehicleClass, VehicleSettings, resolve_vehicles};
-use crate::study::{Ctx, RawStudy, StudyError};
+use crate::study::physics::{LocalDeckPlan, ScenePlan, resolve_scene};
+use crate::study::vehicles::{Lane, StormTraffic, VehicleClass, VehicleSettings};
+use crate::vehicles::storm_traffic::{StormTimeline, TrafficState};
 use crate::vehicles::{Arrival, ClassSpec, Direction, LaneSpec, Vehicle, Wander, sample_window};
 use rand::Rng;
 use std::path::{Path, PathBuf};
@@ -102,7 +89,7 @@ use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
 /// Run-up and run-out (m) when the study has no `[vehicles]` (the section's default).
-pub const DEFAULT_APPROACH_M: f64 = 50.0;
+pub use crate::study::physics::DEFAULT_APPROACH_M;
 
 /// What the study gave for the road, or METHOD.md §1's defaults without a `[road]` section:
 /// Cai convention, n1 = 0.01, n2 = 3 cycle/m, dx = 0.05 m, fully correlated tracks, no fault.
@@ -147,7 +134,7 @@ pub struct Scene {
     /// The data files the scene read ([aero] derivatives, vehicle model files), with digests.
     pub data_files: Vec<crate::study::check::DataFile>,
     /// The local deck details (issue #18), resolved and checked; `None` without them.
-    local_plan: Option<LocalPlan>,
+    local_plan: Option<LocalDeckPlan>,
     /// Their influence surfaces and what building them took, from the deck panel solved on
     /// first use ([`Scene::local`]): a run that reads its everyday library from the cache never
     /// needs them (storms are wind-only passages), and skips the panel's seconds and memory.
@@ -191,143 +178,6 @@ impl std::fmt::Debug for Scene {
             .field("nodes", &self.deck.nodes())
             .field("details", &self.deck.detail_names)
             .finish_non_exhaustive()
-    }
-}
-
-/// Whether traffic may use the bridge.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum TrafficState {
-    Open,
-    /// High-profile classes barred.
-    Restricted,
-    Closed,
-}
-
-impl TrafficState {
-    pub fn name(self) -> &'static str {
-        match self {
-            TrafficState::Open => "open",
-            TrafficState::Restricted => "restricted",
-            TrafficState::Closed => "closed",
-        }
-    }
-}
-
-/// A stretch of a passage with one traffic state, [start_s, end_s).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Segment {
-    pub state: TrafficState,
-    pub start_s: f64,
-    pub end_s: f64,
-}
-
-/// The traffic rules over one passage (see the module doc).
-#[derive(Debug, Clone, PartialEq)]
-pub struct StormTimeline {
-    pub start_s: f64,
-    pub end_s: f64,
-    /// Consecutive segments covering [start_s, end_s).
-    pub segments: Vec<Segment>,
-    /// [a, b) in which the bridge is closed, if ever.
-    pub closed: Option<(f64, f64)>,
-    /// [a, b) in which high-profile classes are barred (restricted or closed), if ever.
-    pub barred_high_profile: Option<(f64, f64)>,
-    /// Evacuation volume before this time, after-storm volume from it.
-    pub split_s: f64,
-}
-
-impl StormTimeline {
-    /// The rules of METHOD.md §6 applied to a passage (module doc): a pure function of Ū(t).
-    pub fn new(passage: &Passage, thresholds: TrafficThresholds) -> Self {
-        let n = passage.len();
-        let dt = passage.dt_s;
-        let start_s = passage.start_s;
-        let end_s = passage.start_s + n as f64 * dt;
-        let span = |threshold: f64| {
-            let first = passage
-                .mean_speed_mps
-                .iter()
-                .position(|&u| u >= threshold)?;
-            let last = passage
-                .mean_speed_mps
-                .iter()
-                .rposition(|&u| u >= threshold)?;
-            Some((passage.time_s(first), passage.time_s(last) + dt))
-        };
-        let closed = span(thresholds.close_mps);
-        let barred = span(thresholds.restrict_mps);
-        let peak = passage
-            .mean_speed_mps
-            .iter()
-            .enumerate()
-            .fold(
-                (0, f64::NEG_INFINITY),
-                |m, (i, &u)| if u > m.1 { (i, u) } else { m },
-            )
-            .0;
-        let split_s = closed.map_or(passage.time_s(peak), |c| c.0);
-        let mut cuts = vec![start_s, end_s];
-        for (a, b) in closed.into_iter().chain(barred) {
-            cuts.push(a);
-            cuts.push(b);
-        }
-        cuts.sort_by(f64::total_cmp);
-        cuts.dedup();
-        let inside = |iv: Option<(f64, f64)>, t: f64| iv.is_some_and(|(a, b)| t >= a && t < b);
-        let mut segments: Vec<Segment> = Vec::new();
-        for w in cuts.windows(2) {
-            let (a, b) = (w[0], w[1].min(end_s));
-            if b <= a {
-                continue;
-            }
-            let mid = 0.5 * (a + b);
-            let state = if inside(closed, mid) {
-                TrafficState::Closed
-            } else if inside(barred, mid) {
-                TrafficState::Restricted
-            } else {
-                TrafficState::Open
-            };
-            match segments.last_mut() {
-                Some(last) if last.state == state => last.end_s = b,
-                _ => segments.push(Segment {
-                    state,
-                    start_s: a,
-                    end_s: b,
-                }),
-            }
-        }
-        Self {
-            start_s,
-            end_s,
-            segments,
-            closed,
-            barred_high_profile: barred,
-            split_s,
-        }
-    }
-
-    /// The state at time t (the last segment's beyond the end).
-    pub fn state_at(&self, t: f64) -> TrafficState {
-        self.segments
-            .iter()
-            .find(|s| t >= s.start_s && t < s.end_s)
-            .or(self.segments.last())
-            .map_or(TrafficState::Open, |s| s.state)
-    }
-
-    /// Hours open, restricted and closed.
-    pub fn hours(&self) -> [f64; 3] {
-        let mut h = [0.0; 3];
-        for s in &self.segments {
-            let i = match s.state {
-                TrafficState::Open => 0,
-                TrafficState::Restricted => 1,
-                TrafficState::Closed => 2,
-            };
-            h[i] += (s.end_s - s.start_s) / 3600.0;
-        }
-        h
     }
 }
 
@@ -642,136 +492,59 @@ pub fn storm_side(passage: &Passage, bridge_axis_deg: f64) -> WindSide {
     side_at(passage, peak.0, bridge_axis_deg)
 }
 
-/// The study's local deck details (`[[bridge.detail]] local`, issue #18), resolved: the panel of
-/// `[bridge.orthotropic_deck]`, each local detail's panel detail, and the checks that need no
-/// solve. A detail whose governing component is not longitudinal (transverse plate bending,
-/// shear) does not add the global beam stress, which is longitudinal: its stress row is zeroed
-/// here (METHOD.md §3a). The panel itself is solved by [`LocalPlan::build`].
-fn local_plan(
-    raw: &crate::study::bridge::RawBridge,
-    plan: &crate::study::bridge::BridgePlan,
-    deck: &mut ModalDeck,
-    ctx: &Ctx,
-) -> Result<Option<LocalPlan>> {
-    let Some(raw_deck) = raw
-        .orthotropic_deck
-        .as_ref()
-        .filter(|_| !plan.locals.is_empty())
-    else {
-        return Ok(None);
+/// Mesh and factorise the deck panel once and place a surface per local detail at its station
+/// and transverse position.
+fn build_local(plan: &LocalDeckPlan) -> Result<(LocalStress, Option<LocalReport>)> {
+    let panel = &plan.panel;
+    let surfaces = crate::structure::shell::surfaces::deck_surfaces(
+        &panel.spec,
+        &panel.requests(),
+        &panel.grid_x_m,
+        &panel.grid_y_m,
+        panel.patch_m,
+    )
+    .map_err(|e| Error::Usage(format!("the deck panel could not be solved: {e}")))?;
+    let mut out = LocalStress {
+        surfaces: Vec::new(),
+        max_travel_per_step_m: plan.max_travel_per_step_m,
     };
-    let panel = crate::study::deck::resolve_deck(raw_deck, &ctx.at("orthotropic_deck"))?;
-    // The surfaces must resolve their peaks along the deck, whose width the patch length sets.
-    let travel = panel.patch_m.1 / 8.0;
-    if let [a, b, ..] = panel.grid_x_m[..]
-        && b - a > travel * (1.0 + 1e-9)
-    {
-        return Err(ctx.at("orthotropic_deck.grid.x_count").invalid(
-            panel.grid_x_m.len(),
-            format!(
-                "local details coupled into crossings need tyre positions at most {:.0} mm apart along the deck (an eighth of the {:.0} mm dispersed patch); these are {:.0} mm apart",
-                travel * 1e3,
-                panel.patch_m.1 * 1e3,
-                (b - a) * 1e3
-            ),
-        )
-        .into());
-    }
-    let m = deck.modes();
-    let mut placements = Vec::new();
-    for p in &plan.locals {
-        let k = panel
-            .details
-            .iter()
-            .position(|d| d.name == p.local)
-            .ok_or_else(|| {
-                ctx.at("detail")
-                    .index(p.detail)
-                    .at("local")
-                    .invalid(&p.local, "a [[bridge.orthotropic_deck.detail]] name")
-            })?;
-        let with_global = panel.details[k].component == crate::structure::shell::Component::Xx;
-        if !with_global {
-            deck.stress_mpa[p.detail * m..(p.detail + 1) * m].fill(0.0);
-        }
-        placements.push((
-            p.clone(),
-            k,
-            with_global,
-            deck.detail_names[p.detail].clone(),
-        ));
-    }
-    Ok(Some(LocalPlan {
-        panel,
-        placements,
-        max_travel_per_step_m: travel,
-    }))
-}
-
-/// The resolved local deck details ([`local_plan`]).
-#[derive(Debug, Clone)]
-struct LocalPlan {
-    panel: crate::study::deck::DeckPlan,
-    /// Per local detail: its placement, the index of its panel detail, whether the global
-    /// stress is added, and its name.
-    placements: Vec<(crate::study::bridge::LocalPlacement, usize, bool, String)>,
-    max_travel_per_step_m: f64,
-}
-
-impl LocalPlan {
-    /// Mesh and factorise the panel once and place a surface per local detail at its station
-    /// and transverse position.
-    fn build(&self) -> Result<(LocalStress, Option<LocalReport>)> {
-        let panel = &self.panel;
-        let surfaces = crate::structure::shell::surfaces::deck_surfaces(
-            &panel.spec,
-            &panel.requests(),
-            &panel.grid_x_m,
-            &panel.grid_y_m,
-            panel.patch_m,
-        )
-        .map_err(|e| Error::Usage(format!("the deck panel could not be solved: {e}")))?;
-        let mut out = LocalStress {
-            surfaces: Vec::new(),
-            max_travel_per_step_m: self.max_travel_per_step_m,
+    let mut details = Vec::new();
+    for d in &plan.details {
+        let (p, k, with_global, name) = (&d.placement, &d.panel_detail, &d.with_global, &d.name);
+        let (panel_x_m, panel_y_m) = surfaces.panel_point(&panel.details[*k].at);
+        let surface = LocalSurface {
+            detail: p.detail,
+            station_m: p.station_m,
+            y_m: p.y_m,
+            panel_x_m,
+            panel_y_m,
+            grid_x_m: surfaces.grid_x_m.clone(),
+            grid_y_m: surfaces.grid_y_m.clone(),
+            mpa_per_n: surfaces.stress_pa_per_n[*k]
+                .iter()
+                .map(|v| v * 1e-6)
+                .collect(),
         };
-        let mut details = Vec::new();
-        for (p, k, with_global, name) in &self.placements {
-            let (panel_x_m, panel_y_m) = surfaces.panel_point(&panel.details[*k].at);
-            let surface = LocalSurface {
-                detail: p.detail,
-                station_m: p.station_m,
-                y_m: p.y_m,
-                panel_x_m,
-                panel_y_m,
-                grid_x_m: surfaces.grid_x_m.clone(),
-                grid_y_m: surfaces.grid_y_m.clone(),
-                mpa_per_n: surfaces.stress_pa_per_n[*k]
-                    .iter()
-                    .map(|v| v * 1e-6)
-                    .collect(),
-            };
-            details.push(LocalDetailReport {
-                name: name.clone(),
-                local: p.local.clone(),
-                with_global: *with_global,
-                peak_mpa_per_kn: surface
-                    .mpa_per_n
-                    .iter()
-                    .fold(0.0_f64, |a, v| a.max(v.abs()))
-                    * 1e3,
-                edge_ratio: surface.edge_ratio(),
-            });
-            out.surfaces.push(surface);
-        }
-        Ok((
-            out,
-            Some(LocalReport {
-                panel: surfaces.report,
-                details,
-            }),
-        ))
+        details.push(LocalDetailReport {
+            name: name.clone(),
+            local: p.local.clone(),
+            with_global: *with_global,
+            peak_mpa_per_kn: surface
+                .mpa_per_n
+                .iter()
+                .fold(0.0_f64, |a, v| a.max(v.abs()))
+                * 1e3,
+            edge_ratio: surface.edge_ratio(),
+        });
+        out.surfaces.push(surface);
     }
+    Ok((
+        out,
+        Some(LocalReport {
+            panel: surfaces.report,
+            details,
+        }),
+    ))
 }
 
 /// The side sample p's wind blows towards: sin(θ − A) ≥ 0 → towards +y ([`storm_side`]'s rule).
@@ -846,128 +619,56 @@ impl Scene {
         sets: &[crate::study::set::Assignment],
     ) -> Result<Self> {
         let (raw, text) = crate::study::load_raw_with(path, sets)?;
-        Self::from_raw(&raw, path, text, seed)
+        let plan = resolve_scene(&raw, raw.seed(seed), None, &Ctx::root(path))?;
+        Self::from_plan(&plan, path, text)
     }
 
-    /// Build the scene of a parsed study.
-    pub fn from_raw(raw: &RawStudy, path: &Path, text: String, seed: Option<u64>) -> Result<Self> {
-        let ctx = Ctx::root(path);
-        let bridge = raw.bridge.as_ref().ok_or_else(|| {
-            ctx.at("bridge")
-                .inconsistent("the [bridge] section is needed: the bridge model to simulate")
-        })?;
-        let plan = resolve_bridge(bridge, &ctx.at("bridge"))?;
+    /// Build the scene of a resolved study: the modal analysis of its bridge, and the local
+    /// deck details placed on the modal deck (their panel is solved on first use,
+    /// [`Self::local`]). `path` and `text` are the study file's, for output metadata.
+    pub fn from_plan(plan: &ScenePlan, path: &Path, text: String) -> Result<Self> {
         let started = Instant::now();
-        let analysis = analyse(&plan.model, &plan.options)?;
-        let mut deck = analysis.modal_deck(&plan.model)?;
+        let analysis = analyse(&plan.bridge.model, &plan.bridge.options)?;
+        let mut deck = analysis.modal_deck(&plan.bridge.model)?;
         let modal_time = started.elapsed();
-        let local_plan = local_plan(bridge, &plan, &mut deck, &ctx.at("bridge"))?;
-        if deck.details() == 0 {
-            return Err(ctx
-                .at("bridge.detail")
-                .inconsistent("at least one [[bridge.detail]] is needed: the stresses to compute")
-                .into());
+        // A local detail whose component is not longitudinal carries the local term alone.
+        let m = deck.modes();
+        for d in plan.local.iter().flat_map(|l| &l.details) {
+            if !d.with_global {
+                let row = d.placement.detail;
+                deck.stress_mpa[row * m..(row + 1) * m].fill(0.0);
+            }
         }
-        let aero = raw
-            .aero
-            .as_ref()
-            .map(|a| resolve_aero(a, deck.width_m, &ctx))
-            .transpose()?;
-        let site = raw
-            .site
-            .as_ref()
-            .map(|s| resolve_site(s, &ctx))
-            .transpose()?;
-        let need_site = |section: &str| -> std::result::Result<&Site, StudyError> {
-            site.as_ref().ok_or_else(|| {
-                ctx.at("site").inconsistent(format!(
-                    "the [site] section is needed by [{section}] (deck height, roughness, bridge axis)"
-                ))
-            })
-        };
-        let wind = match &raw.wind {
-            Some(w) => Some(resolve_wind(w, need_site("wind")?, &ctx)?),
-            None => None,
-        };
-        let hurricanes = match &raw.hurricanes {
-            Some(h) => Some(resolve_hurricanes(h, need_site("hurricanes")?, &ctx)?),
-            None => None,
-        };
-        let road = raw
-            .road
-            .as_ref()
-            .map(|r| resolve_road(r, &ctx))
-            .transpose()?;
-        let vehicles = raw
+        let models = plan
             .vehicles
-            .as_ref()
-            .map(|v| resolve_vehicles(v, Some(deck.width_m), &ctx))
-            .transpose()?;
-        let traffic = raw
-            .traffic
-            .as_ref()
-            .map(|t| resolve_traffic(t, &ctx.at("traffic")))
-            .transpose()?;
-        let curve = raw
-            .detail
-            .as_ref()
-            .and_then(|d| match d {
-                crate::study::lifecycle::OneOrMany::One(d) => Some((d, ctx.at("detail"))),
-                crate::study::lifecycle::OneOrMany::Many(v) => {
-                    v.first().map(|d| (d, ctx.at("detail").index(0)))
-                }
-            })
-            .map(|(d, c)| resolve_detail(d, &c).map(|d| d.curve))
-            .transpose()?;
-        let approach_m = vehicles
-            .as_ref()
-            .map_or(DEFAULT_APPROACH_M, |v| v.approach_m);
-        crate::study::fields::check_buffers(
-            crate::study::fields::DeckSize {
-                length_m: deck.length_m(),
-                nodes: deck.nodes(),
-            },
-            approach_m,
-            wind.as_ref(),
-            hurricanes.as_ref(),
-            road.as_ref(),
-            None,
-            &ctx,
-        )?;
-        let models = vehicles
             .as_ref()
             .map(|v| v.classes.iter().map(|c| c.vehicle.clone()).collect())
             .unwrap_or_default();
-        let wander = match vehicles.as_ref().and_then(|v| v.wander.clone()) {
-            Some(w) => w,
-            None if local_plan.is_some() => Wander::en1991_2(),
-            None => Wander::default(),
-        };
         Ok(Self {
             path: path.to_path_buf(),
             text,
-            name: raw.study.name.clone(),
-            seed: raw.seed(seed),
+            name: plan.name.clone(),
+            seed: plan.seed,
             deck,
-            aero,
-            site,
-            wind,
-            hurricanes,
-            road,
-            vehicles,
-            traffic,
-            curve,
-            approach_m,
+            aero: plan.aero.clone(),
+            site: plan.site.clone(),
+            wind: plan.wind.clone(),
+            hurricanes: plan.hurricanes.clone(),
+            road: plan.road.clone(),
+            vehicles: plan.vehicles.clone(),
+            traffic: plan.traffic.clone(),
+            curve: plan.curve.clone(),
+            approach_m: plan.approach_m,
             modal_time,
             models,
             deck_aero: [OnceLock::new(), OnceLock::new()],
-            data_files: ctx.data_files()?,
-            wander,
-            local: match local_plan {
+            data_files: plan.data_files.clone(),
+            wander: plan.wander.clone(),
+            local: match plan.local {
                 Some(_) => OnceLock::new(),
                 None => OnceLock::from((LocalStress::default(), None)),
             },
-            local_plan,
+            local_plan: plan.local.clone(),
             local_build: std::sync::Mutex::new(()),
         })
     }
@@ -994,7 +695,7 @@ impl Scene {
         if self.local.get().is_none()
             && let Some(plan) = &self.local_plan
         {
-            let _ = self.local.set(plan.build()?);
+            let _ = self.local.set(build_local(plan)?);
         }
         Ok(self.local.get().map_or(&EMPTY_LOCAL, |(l, _)| l))
     }
@@ -1486,38 +1187,17 @@ impl Scene {
         let h = self.hurricane_settings()?;
         let (site, w) = self.wind_settings()?;
         let steps = passage.len();
-        let grid = SynthesisGrid::new(passage.dt_s, steps, w.cutoff_hz, None)?;
         let x_m = &self.deck.x_m;
         let n = x_m.len();
-        let max = passage.mean_speed_mps.iter().copied().fold(0.0, f64::max);
-        let min = passage
-            .mean_speed_mps
-            .iter()
-            .copied()
-            .fold(f64::INFINITY, f64::min);
-        crate::fields::positive("peak mean speed of the passage (m/s)", max)?;
-        let (mut u, mut wv) = (vec![0.0; n * steps], vec![0.0; n * steps]);
-        match h.fluctuations {
-            Fluctuations::Evolutionary => {
-                let field = EvolutionaryWind::new(
-                    x_m,
-                    w.turbulence,
-                    grid,
-                    min,
-                    max,
-                    w.speed_node_ratio,
-                    w.nodes_per_decade,
-                )?;
-                let mut ws = field.workspace();
-                field.sample(&passage.mean_speed_mps, rng, &mut ws, &mut u, &mut wv)?;
-            }
-            Fluctuations::UniformlyModulated => {
-                let field =
-                    UniformlyModulatedWind::new(x_m, w.turbulence, grid, max, w.nodes_per_decade)?;
-                let mut ws = field.workspace();
-                field.sample(&passage.mean_speed_mps, rng, &mut ws, &mut u, &mut wv)?;
-            }
-        }
+        let (mut u, mut wv) = (Vec::new(), Vec::new());
+        w.passage_turbulence(h.fluctuations).sample(
+            x_m,
+            &passage.mean_speed_mps,
+            passage.dt_s,
+            rng,
+            &mut u,
+            &mut wv,
+        )?;
         let aero = self.deck_aero(side)?;
         // Project chunk by chunk: time-major nodal buffers of `chunk` steps.
         let m = self.deck.modes();

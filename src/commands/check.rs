@@ -35,7 +35,7 @@ pub fn execute(args: Args, global: Global) -> Result<()> {
     let setup = stormlife::pipeline::validate(&plan)?;
     if !global.quiet {
         print!("{}", plan.describe());
-        let mut files = plan.data_files.clone();
+        let files = &plan.data_files;
         if let (Some(setup), StudyKind::Physics(physics)) = (&setup, &plan.kind) {
             // The deck panel of local details, so `describe` shows it and its surfaces.
             setup.scene.local()?;
@@ -43,10 +43,9 @@ pub fn execute(args: Args, global: Global) -> Result<()> {
             print_stability(&setup.scene)?;
             print!("{}", hand_check(&plan, &setup.scene)?);
             println!("library key  {}", setup.library_key(&plan, physics));
-            files.extend(setup.scene.data_files.iter().cloned());
         }
         // The files a run's identity (and the library key) sees by their bytes.
-        for f in &files {
+        for f in files {
             println!("data file    {} sha256 {}", f.name.display(), f.digest);
         }
         if args.composed {

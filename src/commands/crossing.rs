@@ -54,9 +54,10 @@ use stormlife::fatigue::sn::SnCurve;
 use stormlife::fields::road::{CAI_N0, RoadClass, RoadConvention};
 use stormlife::output::{FileMeta, OutputError, ParquetSink, column, dimensionless};
 use stormlife::random::{Purpose, stream};
-use stormlife::scene::{Scene, StaticInfluence, StormTimeline, TrafficState};
+use stormlife::scene::{Scene, StaticInfluence};
 use stormlife::structure::DeckShape;
 use stormlife::study::fields::parse_class;
+use stormlife::vehicles::storm_traffic::{StormTimeline, TrafficState};
 use stormlife::vehicles::{Arrival, Builtin, Distribution, Vehicle};
 use stormlife::{Error, Result};
 

@@ -20,17 +20,16 @@ use arrow_schema::{DataType, Schema};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use stormlife::fields::csd::SynthesisGrid;
-use stormlife::fields::evolutionary::{EvolutionaryWind, UniformlyModulatedWind};
-use stormlife::fields::hurricane::traffic_hours;
 use stormlife::fields::stationary::StationaryWind;
 use stormlife::output::{FileMeta, ParquetSink, column, dimensionless};
 use stormlife::random::{Purpose, stream};
 use stormlife::sampler::hazard::StormEvent;
 use stormlife::study::fields::{
-    Fluctuations, HurricaneSettings, Site, WindSettings, load_site_record, missing,
-    resolve_hurricanes, resolve_site, resolve_site_record, resolve_wind,
+    HurricaneSettings, Site, WindSettings, load_site_record, missing, resolve_hurricanes,
+    resolve_site, resolve_site_record, resolve_wind,
 };
 use stormlife::study::{Ctx, RawStudy};
+use stormlife::vehicles::storm_traffic::StormTimeline;
 use stormlife::{Error, Result};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -132,7 +131,12 @@ pub fn execute(args: Args, global: Global) -> Result<()> {
     let raw_site = raw.site.as_ref().ok_or_else(|| missing(&ctx, "site"))?;
     let raw_wind = raw.wind.as_ref().ok_or_else(|| missing(&ctx, "wind"))?;
     let site = resolve_site(raw_site, &ctx)?;
-    let wind = resolve_wind(raw_wind, &site, &ctx)?;
+    // With a [bridge] the wind points are its deck nodes (the model only, not its modes).
+    let bridge_deck_x_m = match &raw.bridge {
+        Some(b) => stormlife::study::bridge::resolve_bridge(b, &ctx.at("bridge"))?.deck_x_m(),
+        None => None,
+    };
+    let wind = resolve_wind(raw_wind, &site, bridge_deck_x_m.as_deref(), &ctx)?;
     let seed = raw.seed(args.seed);
     let mut resolved = sections_toml("site", raw_site) + &sections_toml("wind", raw_wind);
     let mut meta = FileMeta::default().with("seed", seed.to_string());
@@ -296,43 +300,18 @@ fn hurricane(
         .passage
         .passage(&storm, h.passage_duration_s, wind.dt_s)?;
     let steps = passage.len();
-    let grid = SynthesisGrid::new(wind.dt_s, steps, wind.cutoff_hz, None)?;
-    let n = wind.deck_x_m.len();
-    let (mut u, mut w) = (vec![0.0; n * steps], vec![0.0; n * steps]);
+    let (mut u, mut w) = (Vec::new(), Vec::new());
     let max = passage.mean_speed_mps.iter().copied().fold(0.0, f64::max);
-    let min = passage
-        .mean_speed_mps
-        .iter()
-        .copied()
-        .fold(f64::INFINITY, f64::min);
     let mut rng = stream(seed, 0, Purpose::HurricaneField, 0);
-    match h.fluctuations {
-        Fluctuations::Evolutionary => {
-            let field = EvolutionaryWind::new(
-                &wind.deck_x_m,
-                wind.turbulence,
-                grid,
-                min,
-                max,
-                wind.speed_node_ratio,
-                wind.nodes_per_decade,
-            )?;
-            let mut ws = field.workspace();
-            field.sample(&passage.mean_speed_mps, &mut rng, &mut ws, &mut u, &mut w)?;
-        }
-        Fluctuations::UniformlyModulated => {
-            let field = UniformlyModulatedWind::new(
-                &wind.deck_x_m,
-                wind.turbulence,
-                grid,
-                max,
-                wind.nodes_per_decade,
-            )?;
-            let mut ws = field.workspace();
-            field.sample(&passage.mean_speed_mps, &mut rng, &mut ws, &mut u, &mut w)?;
-        }
-    }
-    let hours = traffic_hours(&passage, h.thresholds);
+    wind.passage_turbulence(h.fluctuations).sample(
+        &wind.deck_x_m,
+        &passage.mean_speed_mps,
+        wind.dt_s,
+        &mut rng,
+        &mut u,
+        &mut w,
+    )?;
+    let [open_h, restricted_h, closed_h] = StormTimeline::new(&passage, h.thresholds).hours();
     let closure_h = passage.duration_above_s(h.thresholds.close_mps) / 3600.0;
     let summary = serde_json::json!({
         "recorded_storm": label,
@@ -346,9 +325,9 @@ fn hurricane(
         "closest_approach_km": storm.closest_approach_m / 1e3,
         "max_mean_speed_deck_mps": max,
         "duration_above_closure_h": closure_h,
-        "open_h": hours.open_h,
-        "restricted_h": hours.restricted_h,
-        "closed_h": hours.closed_h,
+        "open_h": open_h,
+        "restricted_h": restricted_h,
+        "closed_h": closed_h,
         "fluctuations": format!("{:?}", h.fluctuations),
     })
     .to_string();
@@ -376,9 +355,9 @@ fn hurricane(
         max,
         h.thresholds.close_mps,
         closure_h,
-        hours.open_h,
-        hours.restricted_h,
-        hours.closed_h,
+        open_h,
+        restricted_h,
+        closed_h,
     );
     Ok((
         Record {

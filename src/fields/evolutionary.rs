@@ -288,6 +288,81 @@ impl UniformlyModulatedWind {
     }
 }
 
+/// How a passage's fluctuations are synthesised (`[hurricanes] fluctuations`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Fluctuations {
+    /// Fully time-varying evolutionary spectrum S(n; Ū(t)) ([`EvolutionaryWind`]).
+    Evolutionary,
+    /// Uniformly modulated a(t) f_ref(t) ([`UniformlyModulatedWind`]).
+    UniformlyModulated,
+}
+
+/// The synthesis of a hurricane passage's turbulence: the one builder of `run`, `crossing`
+/// and `wind` (module doc for both forms).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PassageTurbulence {
+    pub turbulence: Turbulence,
+    pub fluctuations: Fluctuations,
+    /// Highest frequency line (Hz).
+    pub cutoff_hz: f64,
+    /// Ratio between consecutive speed nodes of the evolutionary form.
+    pub speed_node_ratio: f64,
+    /// Frequency lines per decade of the synthesis.
+    pub nodes_per_decade: usize,
+}
+
+impl PassageTurbulence {
+    /// u and w at the points `x_m` (point-major `[point * steps + step]`, resized here) along
+    /// a passage's deck-height mean speed Ū(pΔt), from the generator's draws: evolutionary
+    /// between the passage's lowest and highest Ū, or modulated from its peak.
+    pub fn sample(
+        &self,
+        x_m: &[f64],
+        mean_speed_mps: &[f64],
+        dt_s: f64,
+        rng: &mut impl Rng,
+        u: &mut Vec<f64>,
+        w: &mut Vec<f64>,
+    ) -> Result<(), FieldError> {
+        let steps = mean_speed_mps.len();
+        let grid = SynthesisGrid::new(dt_s, steps, self.cutoff_hz, None)?;
+        let max = mean_speed_mps.iter().copied().fold(0.0, f64::max);
+        let min = mean_speed_mps.iter().copied().fold(f64::INFINITY, f64::min);
+        positive("peak mean speed of the passage (m/s)", max)?;
+        let n = x_m.len() * steps;
+        u.clear();
+        u.resize(n, 0.0);
+        w.clear();
+        w.resize(n, 0.0);
+        match self.fluctuations {
+            Fluctuations::Evolutionary => {
+                let field = EvolutionaryWind::new(
+                    x_m,
+                    self.turbulence,
+                    grid,
+                    min,
+                    max,
+                    self.speed_node_ratio,
+                    self.nodes_per_decade,
+                )?;
+                let mut ws = field.workspace();
+                field.sample(mean_speed_mps, rng, &mut ws, u, w)
+            }
+            Fluctuations::UniformlyModulated => {
+                let field = UniformlyModulatedWind::new(
+                    x_m,
+                    self.turbulence,
+                    grid,
+                    max,
+                    self.nodes_per_decade,
+                )?;
+                let mut ws = field.workspace();
+                field.sample(mean_speed_mps, rng, &mut ws, u, w)
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -257,35 +257,6 @@ impl Default for TrafficThresholds {
     }
 }
 
-/// Hours of a passage with normal traffic, restricted traffic (no high-profile vehicles) and
-/// no traffic.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TrafficHours {
-    pub open_h: f64,
-    pub restricted_h: f64,
-    pub closed_h: f64,
-}
-
-/// Traffic hours of `passage` under `thresholds`: a pure function of Ū(t).
-pub fn traffic_hours(passage: &Passage, thresholds: TrafficThresholds) -> TrafficHours {
-    let (mut open, mut restricted, mut closed) = (0usize, 0usize, 0usize);
-    for &u in &passage.mean_speed_mps {
-        if u >= thresholds.close_mps {
-            closed += 1;
-        } else if u >= thresholds.restrict_mps {
-            restricted += 1;
-        } else {
-            open += 1;
-        }
-    }
-    let h = passage.dt_s / 3600.0;
-    TrafficHours {
-        open_h: open as f64 * h,
-        restricted_h: restricted as f64 * h,
-        closed_h: closed as f64 * h,
-    }
-}
-
 impl PassageModel {
     /// Check the model's parameters.
     pub fn validate(&self) -> Result<(), FieldError> {
@@ -875,26 +846,6 @@ mod tests {
         let all = m.wind_window(&s, 1.0, dt).unwrap().unwrap();
         assert_eq!(all.len() as f64 * dt, WINDOW_SEARCH_S);
         assert!(m.wind_window(&s, 0.0, dt).is_err());
-    }
-
-    #[test]
-    fn traffic_hours_partition_the_passage() {
-        let m = model(Asymmetry::Phadke2003, Inflow::Phadke2003);
-        // 36 h at 6 m/s: the storm centre runs from 389 km before to 389 km after.
-        let p = m.passage(&storm(), 36.0 * 3600.0, 10.0).unwrap();
-        let th = TrafficThresholds {
-            restrict_mps: 15.6,
-            close_mps: 17.9,
-        };
-        let h = traffic_hours(&p, th);
-        assert!(
-            (h.open_h + h.restricted_h + h.closed_h - p.len() as f64 * 10.0 / 3600.0).abs() < 1e-9
-        );
-        assert!((h.closed_h - p.duration_above_s(17.9) / 3600.0).abs() < 1e-12);
-        assert!(
-            h.closed_h > 1.0 && h.restricted_h > 0.0 && h.open_h > 1.0,
-            "{h:?}"
-        );
     }
 
     /// Reference: cyclonic rotation. A site north of a westward-moving storm's centre (on its

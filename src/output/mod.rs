@@ -23,7 +23,7 @@ pub mod schema;
 
 pub use self::atomic::AtomicFile;
 pub use self::parquet::{FileMeta, ParquetSink, write_batch};
-pub use self::schema::{column, dimensionless, f64_col};
+pub use self::schema::{arrays_by_name, column, dimensionless, f64_col};
 
 use std::path::PathBuf;
 

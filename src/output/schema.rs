@@ -1,6 +1,7 @@
 //! Arrow fields that carry their unit: the one place output columns are declared from.
 
-use arrow_schema::{DataType, Field};
+use arrow_array::ArrayRef;
+use arrow_schema::{ArrowError, DataType, Field, Schema};
 use std::collections::HashMap;
 
 /// A column named `name` (snake_case, unit last) of type `data_type`, with `unit` and
@@ -33,4 +34,37 @@ pub fn f64_col(name: &str, unit: &str, nullable: bool, description: &str) -> Fie
 /// A dimensionless column (unit `1`): indices, counts, ratios, probabilities.
 pub fn dimensionless(name: &str, data_type: DataType, nullable: bool, description: &str) -> Field {
     column(name, data_type, nullable, "1", description)
+}
+
+/// The arrays of a batch in the order of `schema`'s fields, from (column name, array) pairs:
+/// a table writer names its columns instead of relying on their position. A field without
+/// an array, an array without a field or a name given twice is an error naming it.
+pub fn arrays_by_name(
+    schema: &Schema,
+    named: Vec<(String, ArrayRef)>,
+) -> Result<Vec<ArrayRef>, ArrowError> {
+    let given = named.len();
+    let mut by_name: HashMap<String, ArrayRef> = HashMap::with_capacity(given);
+    for (name, array) in named {
+        if by_name.insert(name.clone(), array).is_some() {
+            return Err(ArrowError::SchemaError(format!(
+                "column `{name}` given twice"
+            )));
+        }
+    }
+    let arrays = schema
+        .fields()
+        .iter()
+        .map(|f| {
+            by_name.remove(f.name()).ok_or_else(|| {
+                ArrowError::SchemaError(format!("no array for column `{}`", f.name()))
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    if let Some(extra) = by_name.keys().next() {
+        return Err(ArrowError::SchemaError(format!(
+            "column `{extra}` is not in the schema"
+        )));
+    }
+    Ok(arrays)
 }

@@ -27,14 +27,7 @@ use crate::random::{Purpose, Seeds, StreamRng};
 use crate::{Error, Result};
 use rayon::prelude::*;
 
-/// Traffic state of the bridge (METHOD.md §6).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum TrafficState {
-    Open,
-    /// High-profile vehicles restricted.
-    Restricted,
-    Closed,
-}
+pub use crate::vehicles::storm_traffic::TrafficState;
 
 /// A vehicle class as the library sees it.
 #[derive(Debug, Clone, PartialEq)]
@@ -453,19 +446,13 @@ impl Library {
     /// The crossing cells of road level `road` with their exposure weight per crossing of a
     /// vehicle of the mix under the bin / state probabilities `p` (see [`Self::crossing_spectra`]).
     fn cell_weights(&self, road: usize, p: &[[f64; 3]]) -> Vec<(f64, &CrossingResult)> {
-        let states = [
-            TrafficState::Open,
-            TrafficState::Restricted,
-            TrafficState::Closed,
-        ];
         self.crossings
             .iter()
             .filter(|c| c.cell.road == road)
             .map(|c| {
-                let w: f64 = states
+                let w: f64 = TrafficState::ALL
                     .iter()
-                    .enumerate()
-                    .map(|(s, st)| p[c.cell.wind_bin][s] * self.weight(&c.cell, *st))
+                    .map(|st| p[c.cell.wind_bin][st.index()] * self.weight(&c.cell, *st))
                     .sum();
                 (w, c)
             })

@@ -40,10 +40,10 @@ use crate::random::{Purpose, Seeds, StreamRng};
 use crate::sampler::hazard::{HazardModel, StormEvent};
 use crate::sampler::resistance::Resistance;
 use crate::sampler::traffic::TrafficDraw;
-use crate::scene::{StormTimeline, TrafficState};
 use crate::study::Plan;
 use crate::study::lifecycle::Detail;
 use crate::study::vehicles::StormTraffic;
+use crate::vehicles::storm_traffic::StormTimeline;
 use crate::{Error, Result};
 use arrow_array::RecordBatch;
 use arrow_schema::ArrowError;
@@ -582,18 +582,14 @@ impl<'a> PhysicsModel<'a> {
         let bins = self.library.layout.wind.bins();
         let mut crossings = vec![[0.0; 3]; bins];
         let mut hours = [0.0; 3];
-        // The traffic rules of the crossing command (scene::StormTimeline, METHOD.md §6):
-        // closed and restricted until the wind has dropped for good; evacuation volume before
-        // the closure (or the peak), after-storm volume from it.
+        // The storm traffic rules (vehicles::storm_traffic, METHOD.md §6): closed and
+        // restricted until the wind has dropped for good; evacuation volume before the closure
+        // (or the peak), after-storm volume from it.
         let timeline = StormTimeline::new(p, self.thresholds);
         let rate = vehicles_per_day / 86_400.0;
         for (i, un) in p.normal_speed_mps.iter().enumerate() {
             let t = p.time_s(i);
-            let state = match timeline.state_at(t) {
-                TrafficState::Open => 0,
-                TrafficState::Restricted => 1,
-                TrafficState::Closed => 2,
-            };
+            let state = timeline.state_at(t).index();
             hours[state] += p.dt_s / 3600.0;
             let factor = if t < timeline.split_s {
                 self.storm_traffic.evacuation_factor

@@ -309,72 +309,74 @@ pub fn batches(
     let rows = outcomes.len() * nd;
     let mut index = UInt64Builder::with_capacity(rows);
     let mut detail = StringBuilder::new();
-    let mut cols: Vec<Float64Builder> = (0..13)
-        .map(|_| Float64Builder::with_capacity(rows))
-        .collect();
+    let f64s = || Float64Builder::with_capacity(rows);
+    let (mut adt, mut growth, mut corrosion_a, mut corrosion_b, mut coating) =
+        (f64s(), f64s(), f64s(), f64s(), f64s());
+    let (mut miner, mut stress_error, mut sn_factor, mut damage, mut life) =
+        (f64s(), f64s(), f64s(), f64s(), f64s());
+    let mut by_source: [Float64Builder; 3] = std::array::from_fn(|_| f64s());
     let mut storms = UInt32Builder::with_capacity(rows);
     let mut extrapolated = BooleanBuilder::with_capacity(rows);
     for o in outcomes {
         for (d, name) in details.iter().enumerate().take(nd) {
             index.append_value(o.index);
             detail.append_value(name);
-            cols[0].append_value(o.traffic.vehicles_per_day);
-            cols[1].append_value(o.traffic.growth_rate_per_y);
-            cols[2].append_option(o.penetration.map(|p| p.a_um));
-            cols[3].append_option(o.penetration.map(|p| p.b));
-            cols[4].append_option(o.penetration.map(|p| p.coating_life_y));
+            adt.append_value(o.traffic.vehicles_per_day);
+            growth.append_value(o.traffic.growth_rate_per_y);
+            corrosion_a.append_option(o.penetration.map(|p| p.a_um));
+            corrosion_b.append_option(o.penetration.map(|p| p.b));
+            coating.append_option(o.penetration.map(|p| p.coating_life_y));
             storms.append_value(o.events.len() as u32);
             let r = &o.resistance[d];
-            cols[5].append_value(r.miner_sum);
-            cols[6].append_value(r.stress_error);
-            cols[7].append_value(r.sn_factor);
-            cols[8].append_value(o.damage[all][d].last().copied().unwrap_or(0.0));
-            for (c, path) in cols[9..12].iter_mut().zip(&o.damage_by_source[d]) {
+            miner.append_value(r.miner_sum);
+            stress_error.append_value(r.stress_error);
+            sn_factor.append_value(r.sn_factor);
+            damage.append_value(o.damage[all][d].last().copied().unwrap_or(0.0));
+            for (c, path) in by_source.iter_mut().zip(&o.damage_by_source[d]) {
                 c.append_value(path.last().copied().unwrap_or(0.0));
             }
-            cols[12].append_option(o.life_y[d].map(|l| l.years));
+            life.append_option(o.life_y[d].map(|l| l.years));
             extrapolated.append_option(o.life_y[d].map(|l| l.extrapolated));
         }
     }
-    // `all` first, then the other scenarios in SCENARIOS order (the schema's order).
-    let order: Vec<usize> = std::iter::once(all)
-        .chain((0..SCENARIOS.len()).filter(|&s| s != all))
-        .collect();
-    let mut pf: Vec<Float64Builder> = order
-        .iter()
-        .map(|_| Float64Builder::with_capacity(rows))
-        .collect();
-    for o in outcomes {
-        for d in 0..nd {
-            for (b, &s) in pf.iter_mut().zip(&order) {
+    let [traffic, wind, hurricanes] = by_source.map(|mut b| Arc::new(b.finish()) as ArrayRef);
+    let mut named: Vec<(String, ArrayRef)> = vec![
+        ("realisation".into(), Arc::new(index.finish())),
+        ("detail".into(), Arc::new(detail.finish())),
+        ("adt_per_day".into(), Arc::new(adt.finish())),
+        ("growth_rate_per_y".into(), Arc::new(growth.finish())),
+        ("corrosion_a_um".into(), Arc::new(corrosion_a.finish())),
+        ("corrosion_b".into(), Arc::new(corrosion_b.finish())),
+        ("coating_life_y".into(), Arc::new(coating.finish())),
+        ("hurricanes".into(), Arc::new(storms.finish())),
+        ("miner_sum_at_failure".into(), Arc::new(miner.finish())),
+        ("stress_model_error".into(), Arc::new(stress_error.finish())),
+        ("sn_factor".into(), Arc::new(sn_factor.finish())),
+        ("damage_at_horizon".into(), Arc::new(damage.finish())),
+        ("damage_traffic_at_horizon".into(), traffic),
+        ("damage_wind_at_horizon".into(), wind),
+        ("damage_hurricanes_at_horizon".into(), hurricanes),
+        ("fatigue_life_y".into(), Arc::new(life.finish())),
+        ("life_extrapolated".into(), Arc::new(extrapolated.finish())),
+    ];
+    // The conditional P_f of every scenario on the same realisation (column names as in
+    // realisations_schema).
+    for (s, scenario) in SCENARIOS.iter().enumerate() {
+        let mut b = Float64Builder::with_capacity(rows);
+        for o in outcomes {
+            for d in 0..nd {
                 b.append_value(o.conditional[s][d].last().copied().unwrap_or(0.0));
             }
         }
+        let name = if s == all {
+            "pf_conditional_at_horizon".to_string()
+        } else {
+            format!("pf_conditional_{}_at_horizon", scenario.name)
+        };
+        named.push((name, Arc::new(b.finish())));
     }
-    let mut c = cols
-        .into_iter()
-        .map(|mut b| Arc::new(b.finish()) as ArrayRef);
-    let mut next = || c.next().expect("thirteen float columns");
-    let mut columns: Vec<ArrayRef> = vec![
-        Arc::new(index.finish()),
-        Arc::new(detail.finish()),
-        next(),
-        next(),
-        next(),
-        next(),
-        next(),
-        Arc::new(storms.finish()),
-        next(),
-        next(),
-        next(),
-        next(),
-        next(),
-        next(),
-        next(),
-        next(),
-    ];
-    columns.push(Arc::new(extrapolated.finish()));
-    columns.extend(pf.iter_mut().map(|b| Arc::new(b.finish()) as ArrayRef));
+    let schema = realisations_schema();
+    let columns = crate::output::arrays_by_name(&schema, named)?;
     let realisations = finish(realisations_schema(), columns)?;
 
     let years = outcomes

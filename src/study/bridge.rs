@@ -426,6 +426,17 @@ pub struct BridgePlan {
     pub locals: Vec<LocalPlacement>,
 }
 
+impl BridgePlan {
+    /// Stations of the deck nodes from the first one (m), as the modal deck has them; `None`
+    /// when the model has no deck line.
+    pub fn deck_x_m(&self) -> Option<Vec<f64>> {
+        let deck = self.model.deck.as_ref()?;
+        let x = |n: usize| self.model.nodes.get(n).map_or(0.0, |n| n.xyz_m[0]);
+        let x0 = deck.nodes.first().map(|&n| x(n))?;
+        Some(deck.nodes.iter().map(|&n| x(n) - x0).collect())
+    }
+}
+
 /// Resolve `[bridge]` (`ctx` is the context of the `bridge` key).
 pub fn resolve_bridge(raw: &RawBridge, ctx: &Ctx) -> Result<BridgePlan, StudyError> {
     let given = [

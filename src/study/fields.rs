@@ -83,7 +83,9 @@ pub struct RawWind {
     /// Length of an everyday (stationary) record (s).
     #[serde(default = "default_everyday_duration")]
     pub everyday_duration_s: f64,
-    pub deck_points: RawPoints,
+    /// The wind points of a study without a bridge; with a `[bridge]` they are its deck nodes.
+    #[serde(default)]
+    pub deck_points: Option<RawPoints>,
     #[serde(default)]
     pub everyday: Option<RawEveryday>,
 }
@@ -390,14 +392,20 @@ pub struct WindSettings {
     pub climate: Option<EverydayClimate>,
 }
 
-/// How a passage's fluctuations are synthesised.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Fluctuations {
-    /// Fully time-varying evolutionary spectrum S(n; Ū(t)).
-    Evolutionary,
-    /// Uniformly modulated a(t) f_ref(t).
-    UniformlyModulated,
+impl WindSettings {
+    /// The synthesis of a hurricane passage's turbulence on these settings.
+    pub fn passage_turbulence(&self, fluctuations: Fluctuations) -> PassageTurbulence {
+        PassageTurbulence {
+            turbulence: self.turbulence,
+            fluctuations,
+            cutoff_hz: self.cutoff_hz,
+            speed_node_ratio: self.speed_node_ratio,
+            nodes_per_decade: self.nodes_per_decade,
+        }
+    }
 }
+
+pub use crate::fields::evolutionary::{Fluctuations, PassageTurbulence};
 
 /// Default `[hurricanes] window_threshold_mps` (deck-height 10-min mean): *assumed* from the
 /// damage per hour against the mean speed measured on the Luling bridge (METHOD.md §6).
@@ -755,7 +763,12 @@ pub fn resolve_site(raw: &RawSite, ctx: &Ctx) -> Result<Site, StudyError> {
     })
 }
 
-pub fn resolve_wind(raw: &RawWind, site: &Site, ctx: &Ctx) -> Result<WindSettings, StudyError> {
+pub fn resolve_wind(
+    raw: &RawWind,
+    site: &Site,
+    bridge_deck_x_m: Option<&[f64]>,
+    ctx: &Ctx,
+) -> Result<WindSettings, StudyError> {
     let c = ctx.at("wind");
     let model = match raw.spectrum.as_str() {
         "kaimal" => SpectrumModel::KaimalPanofsky,
@@ -801,31 +814,46 @@ pub fn resolve_wind(raw: &RawWind, site: &Site, ctx: &Ctx) -> Result<WindSetting
     let everyday_duration_s =
         c.at("everyday_duration_s")
             .within(raw.everyday_duration_s, 10.0 * dt_s, 86_400.0)?;
-    let p = &raw.deck_points;
-    let pc = c.at("deck_points");
-    let count = pc.at("count").within_int(p.count, 1, 4096)?;
-    let from = pc.at("from_m").finite(p.from_m)?;
-    let to = pc.at("to_m").finite(p.to_m)?;
-    if count > 1 && to <= from {
-        return Err(pc
-            .at("to_m")
-            .invalid(to, format!("must exceed from_m = {from} when count > 1")));
-    }
+    let (deck_x_m, count_key) = match (bridge_deck_x_m, &raw.deck_points) {
+        (Some(_), Some(_)) => {
+            return Err(c.at("deck_points").inconsistent(
+                "with a [bridge] the wind points are its deck nodes: remove [wind] deck_points",
+            ));
+        }
+        (Some(x), None) => (x.to_vec(), "the bridge model's deck nodes"),
+        (None, None) => {
+            return Err(c.at("deck_points").inconsistent(
+                "a study without a [bridge] gives its wind points: deck_points = { from_m, to_m, count }",
+            ));
+        }
+        (None, Some(p)) => {
+            let pc = c.at("deck_points");
+            let count = pc.at("count").within_int(p.count, 1, 4096)?;
+            let from = pc.at("from_m").finite(p.from_m)?;
+            let to = pc.at("to_m").finite(p.to_m)?;
+            if count > 1 && to <= from {
+                return Err(pc
+                    .at("to_m")
+                    .invalid(to, format!("must exceed from_m = {from} when count > 1")));
+            }
+            let x = if count == 1 {
+                vec![from]
+            } else {
+                (0..count)
+                    .map(|i| from + (to - from) * i as f64 / (count - 1) as f64)
+                    .collect()
+            };
+            (x, "wind.deck_points.count")
+        }
+    };
     check_record(
         &c.at("everyday_duration_s"),
         everyday_duration_s,
         (1.0, "s"),
         dt_s,
-        count,
-        "wind.deck_points.count",
+        deck_x_m.len(),
+        count_key,
     )?;
-    let deck_x_m: Vec<f64> = if count == 1 {
-        vec![from]
-    } else {
-        (0..count)
-            .map(|i| from + (to - from) * i as f64 / (count - 1) as f64)
-            .collect()
-    };
     let climate = match &raw.everyday {
         None => None,
         Some(e) => {
@@ -1195,9 +1223,9 @@ mod tests {
         let (raw, _) = super::super::load_raw(&path).unwrap();
         let ctx = Ctx::root(&path);
         let site = resolve_site(raw.site.as_ref().unwrap(), &ctx).unwrap();
-        let wind = resolve_wind(raw.wind.as_ref().unwrap(), &site, &ctx).unwrap();
-        assert_eq!(wind.deck_x_m.len(), 64);
-        assert!((wind.deck_x_m[63] - 678.0).abs() < 1e-9);
+        let wind =
+            resolve_wind(raw.wind.as_ref().unwrap(), &site, Some(&[0.0, 678.0]), &ctx).unwrap();
+        assert_eq!(wind.deck_x_m, [0.0, 678.0]);
         assert!(wind.climate.is_some());
         let h = resolve_hurricanes(raw.hurricanes.as_ref().unwrap(), &site, &ctx).unwrap();
         assert!((h.hazard.rate_per_year - 0.1295).abs() < 1e-3);
@@ -1269,7 +1297,7 @@ mod tests {
                     let w = raw
                         .wind
                         .as_ref()
-                        .map(|w| resolve_wind(w, &s, &ctx).map(|_| ()));
+                        .map(|w| resolve_wind(w, &s, None, &ctx).map(|_| ()));
                     let h = raw
                         .hurricanes
                         .as_ref()
@@ -1318,7 +1346,8 @@ mod tests {
         let (raw, _) = super::super::load_raw(&path).unwrap();
         let ctx = Ctx::root(&path);
         let site = resolve_site(raw.site.as_ref().unwrap(), &ctx).unwrap();
-        let wind = resolve_wind(raw.wind.as_ref().unwrap(), &site, &ctx).unwrap();
+        let wind =
+            resolve_wind(raw.wind.as_ref().unwrap(), &site, Some(&[0.0, 678.0]), &ctx).unwrap();
         let h = resolve_hurricanes(raw.hurricanes.as_ref().unwrap(), &site, &ctx).unwrap();
         let mut road = resolve_road(raw.road.as_ref().unwrap(), &ctx).unwrap();
         let deck = DeckSize {

@@ -1,7 +1,17 @@
 //! Study sections of the physics-driven life-cycle study (a study with a `[bridge]`): the
 //! everyday damage library `[library]` (METHOD.md §10).
 
+use super::aero::AeroSettings;
+use super::bridge::{BridgePlan, LocalPlacement, RawBridge};
+use super::check::DataFile;
+use super::deck::DeckPlan;
+use super::fields::{HurricaneSettings, RoadSettings, Site, WindSettings};
+use super::lifecycle::OneOrMany;
+use super::vehicles::VehicleSettings;
 use super::{Ctx, RawStudy, StudyError};
+use crate::fatigue::sn::SnCurve;
+use crate::sampler::traffic::TrafficVolume;
+use crate::vehicles::Wander;
 use serde::Deserialize;
 
 /// `[library]`: how the everyday damage library is built.
@@ -44,71 +54,251 @@ pub struct LibrarySettings {
     pub seed: Option<u64>,
 }
 
-/// What the physics-driven study adds to a plan: the library settings and the raw study, from
-/// which the scene (bridge, aerodynamics, fields, vehicles) is built when the study runs.
+/// What the physics-driven study adds to a plan: the library settings and the scene's inputs,
+/// every section resolved and every data file read.
 #[derive(Debug, Clone)]
 pub struct PhysicsPlan {
     pub library: LibrarySettings,
-    pub raw: RawStudy,
+    pub scene: ScenePlan,
 }
 
-/// The buffers a physics study's field sections size (road profiles, wind records, hurricane
-/// passages) within their bounds ([`super::fields::check_buffers`]), checked when the plan
-/// is resolved so that `check` refuses what `run` could not allocate. Resolves the bridge
-/// model (not its modes) for the deck length and nodes, and the field and vehicle sections;
-/// a section that cannot be resolved is an error here as when the study runs.
-pub fn check_field_buffers(
+/// Run-up and run-out of every vehicle without `[vehicles] approach_m` (m).
+pub const DEFAULT_APPROACH_M: f64 = 50.0;
+
+/// The inputs of a scene (`crate::scene::Scene`), resolved from a study with a `[bridge]`:
+/// the bridge model (not yet its modes), the local deck details, aerodynamics, site, fields,
+/// road, vehicles, traffic and the S-N curve of `[detail]`. Every check that needs no modal
+/// analysis is made here, data files included ([`resolve_scene`]); building the scene from it
+/// solves the modes and cannot fail on what the user wrote.
+#[derive(Debug, Clone)]
+pub struct ScenePlan {
+    pub name: String,
+    /// The seed, with `--seed` applied.
+    pub seed: u64,
+    pub bridge: BridgePlan,
+    /// The local deck details (issue #18); `None` without them.
+    pub local: Option<LocalDeckPlan>,
+    pub aero: Option<AeroSettings>,
+    pub site: Option<Site>,
+    pub wind: Option<WindSettings>,
+    pub hurricanes: Option<HurricaneSettings>,
+    pub road: Option<RoadSettings>,
+    pub vehicles: Option<VehicleSettings>,
+    pub traffic: Option<TrafficVolume>,
+    /// The S-N curve of the first `[detail]`, if the study has one.
+    pub curve: Option<SnCurve>,
+    /// Run-up and run-out of every vehicle (m).
+    pub approach_m: f64,
+    /// Transverse wander of every vehicle: `[vehicles] wander`, or by default EN 1991-2's
+    /// when the study has local deck details and none otherwise (METHOD.md §7).
+    pub wander: Wander,
+    /// The data files the sections read, with the digests of their bytes.
+    pub data_files: Vec<DataFile>,
+}
+
+/// The study's local deck details (`[[bridge.detail]] local`, issue #18), resolved: the panel of
+/// `[bridge.orthotropic_deck]` and, per local detail, its panel detail. A detail whose
+/// governing component is not longitudinal (transverse plate bending, shear) does not add the
+/// global beam stress, which is longitudinal (METHOD.md §3a).
+#[derive(Debug, Clone)]
+pub struct LocalDeckPlan {
+    pub panel: DeckPlan,
+    pub details: Vec<LocalDeckDetail>,
+    /// The largest wheel travel per time step: an eighth of the dispersed patch length, the
+    /// surfaces' longitudinal spacing (METHOD.md §3a).
+    pub max_travel_per_step_m: f64,
+}
+
+#[derive(Debug, Clone)]
+pub struct LocalDeckDetail {
+    pub placement: LocalPlacement,
+    /// Index of its `[[bridge.orthotropic_deck.detail]]` in the panel.
+    pub panel_detail: usize,
+    /// Whether the global (longitudinal) beam stress is added.
+    pub with_global: bool,
+    /// The `[[bridge.detail]]` name.
+    pub name: String,
+}
+
+/// Resolve the scene's sections of a study with a `[bridge]`. `library_record_s` is the
+/// everyday library's wind record, whose buffer is checked with the fields' (`None` for a
+/// scene built without a library, as `crossing` builds it).
+pub fn resolve_scene(
     raw: &RawStudy,
-    library: &LibrarySettings,
+    seed: u64,
+    library_record_s: Option<f64>,
     ctx: &Ctx,
-) -> Result<(), StudyError> {
+) -> Result<ScenePlan, StudyError> {
     use super::fields::{self, DeckSize};
-    let Some(bridge) = &raw.bridge else {
-        return Ok(());
+    let raw_bridge = raw.bridge.as_ref().ok_or_else(|| {
+        ctx.at("bridge")
+            .inconsistent("the [bridge] section is needed: the bridge model to simulate")
+    })?;
+    let bridge = super::bridge::resolve_bridge(raw_bridge, &ctx.at("bridge"))?;
+    if bridge.model.details.is_empty() {
+        return Err(ctx
+            .at("bridge.detail")
+            .inconsistent("at least one [[bridge.detail]] is needed: the stresses to compute"));
+    }
+    let (Some(deck), Some(deck_x_m)) = (bridge.model.deck.as_ref(), bridge.deck_x_m()) else {
+        return Err(ctx
+            .at("bridge")
+            .inconsistent("the bridge model defines no deck line: the road the vehicles cross"));
     };
-    let plan = super::bridge::resolve_bridge(bridge, &ctx.at("bridge"))?;
-    let Some(deck) = &plan.model.deck else {
-        return Ok(());
-    };
-    let x = |n: &usize| plan.model.nodes.get(*n).map_or(0.0, |n| n.xyz_m[0]);
     let size = DeckSize {
-        length_m: match (deck.nodes.first(), deck.nodes.last()) {
-            (Some(a), Some(b)) => x(b) - x(a),
-            _ => 0.0,
-        },
-        nodes: deck.nodes.len(),
+        length_m: deck_x_m.last().copied().unwrap_or(0.0),
+        nodes: deck_x_m.len(),
     };
+    let width_m = deck.width_m;
+    let local = resolve_local(raw_bridge, &bridge, &ctx.at("bridge"))?;
+    let aero = raw
+        .aero
+        .as_ref()
+        .map(|a| super::aero::resolve_aero(a, width_m, ctx))
+        .transpose()?;
     let site = raw
         .site
         .as_ref()
         .map(|s| fields::resolve_site(s, ctx))
         .transpose()?;
-    let wind = match (&raw.wind, &site) {
-        (Some(w), Some(site)) => Some(fields::resolve_wind(w, site, ctx)?),
-        _ => None,
+    let need_site = |section: &str| -> Result<&Site, StudyError> {
+        site.as_ref().ok_or_else(|| {
+            ctx.at("site").inconsistent(format!(
+                "the [site] section is needed by [{section}] (deck height, roughness, bridge axis)"
+            ))
+        })
     };
-    let hurricanes = match (&raw.hurricanes, &site) {
-        (Some(h), Some(site)) => Some(fields::resolve_hurricanes(h, site, ctx)?),
-        _ => None,
+    let wind = match &raw.wind {
+        Some(w) => Some(fields::resolve_wind(
+            w,
+            need_site("wind")?,
+            Some(&deck_x_m),
+            ctx,
+        )?),
+        None => None,
+    };
+    let hurricanes = match &raw.hurricanes {
+        Some(h) => Some(fields::resolve_hurricanes(
+            h,
+            need_site("hurricanes")?,
+            ctx,
+        )?),
+        None => None,
     };
     let road = raw
         .road
         .as_ref()
         .map(|r| fields::resolve_road(r, ctx))
         .transpose()?;
-    let approach_m = match &raw.vehicles {
-        Some(v) => super::vehicles::resolve_vehicles(v, Some(deck.width_m), ctx)?.approach_m,
-        None => crate::scene::DEFAULT_APPROACH_M,
-    };
+    let vehicles = raw
+        .vehicles
+        .as_ref()
+        .map(|v| super::vehicles::resolve_vehicles(v, Some(width_m), ctx))
+        .transpose()?;
+    let traffic = raw
+        .traffic
+        .as_ref()
+        .map(|t| super::lifecycle::resolve_traffic(t, &ctx.at("traffic")))
+        .transpose()?;
+    let curve = raw
+        .detail
+        .as_ref()
+        .and_then(|d| match d {
+            OneOrMany::One(d) => Some((d, ctx.at("detail"))),
+            OneOrMany::Many(v) => v.first().map(|d| (d, ctx.at("detail").index(0))),
+        })
+        .map(|(d, c)| super::lifecycle::resolve_detail(d, &c).map(|d| d.curve))
+        .transpose()?;
+    let approach_m = vehicles
+        .as_ref()
+        .map_or(DEFAULT_APPROACH_M, |v| v.approach_m);
     fields::check_buffers(
         size,
         approach_m,
         wind.as_ref(),
         hurricanes.as_ref(),
         road.as_ref(),
-        wind.as_ref().map(|_| library.wind_record_s),
+        wind.as_ref().and(library_record_s),
         ctx,
-    )
+    )?;
+    let wander = match vehicles.as_ref().and_then(|v| v.wander.clone()) {
+        Some(w) => w,
+        None if local.is_some() => Wander::en1991_2(),
+        None => Wander::default(),
+    };
+    Ok(ScenePlan {
+        name: raw.study.name.clone(),
+        seed,
+        bridge,
+        local,
+        aero,
+        site,
+        wind,
+        hurricanes,
+        road,
+        vehicles,
+        traffic,
+        curve,
+        approach_m,
+        wander,
+        data_files: ctx.data_files()?,
+    })
+}
+
+/// The local deck details of `[bridge]` ([`LocalDeckPlan`]), with the checks that need no
+/// solve; `ctx` is the context of the `bridge` key.
+fn resolve_local(
+    raw: &RawBridge,
+    bridge: &BridgePlan,
+    ctx: &Ctx,
+) -> Result<Option<LocalDeckPlan>, StudyError> {
+    let Some(raw_deck) = raw
+        .orthotropic_deck
+        .as_ref()
+        .filter(|_| !bridge.locals.is_empty())
+    else {
+        return Ok(None);
+    };
+    let panel = super::deck::resolve_deck(raw_deck, &ctx.at("orthotropic_deck"))?;
+    // The surfaces must resolve their peaks along the deck, whose width the patch length sets.
+    let travel = panel.patch_m.1 / 8.0;
+    if let [a, b, ..] = panel.grid_x_m[..]
+        && b - a > travel * (1.0 + 1e-9)
+    {
+        return Err(ctx.at("orthotropic_deck.grid.x_count").invalid(
+            panel.grid_x_m.len(),
+            format!(
+                "local details coupled into crossings need tyre positions at most {:.0} mm apart along the deck (an eighth of the {:.0} mm dispersed patch); these are {:.0} mm apart",
+                travel * 1e3,
+                panel.patch_m.1 * 1e3,
+                (b - a) * 1e3
+            ),
+        ));
+    }
+    let mut details = Vec::new();
+    for p in &bridge.locals {
+        let k = panel
+            .details
+            .iter()
+            .position(|d| d.name == p.local)
+            .ok_or_else(|| {
+                ctx.at("detail")
+                    .index(p.detail)
+                    .at("local")
+                    .invalid(&p.local, "a [[bridge.orthotropic_deck.detail]] name")
+            })?;
+        details.push(LocalDeckDetail {
+            placement: p.clone(),
+            panel_detail: k,
+            with_global: panel.details[k].component == crate::structure::shell::Component::Xx,
+            name: bridge.model.details[p.detail].name.clone(),
+        });
+    }
+    Ok(Some(LocalDeckPlan {
+        panel,
+        details,
+        max_travel_per_step_m: travel,
+    }))
 }
 
 pub fn resolve_library(raw: &RawLibrary, ctx: &Ctx) -> Result<LibrarySettings, StudyError> {

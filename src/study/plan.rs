@@ -274,11 +274,13 @@ impl Plan {
                 )
             })?;
             let library = physics::resolve_library(library, &ctx.at("library"))?;
-            physics::check_field_buffers(raw, &library, &ctx)?;
-            StudyKind::Physics(Box::new(PhysicsPlan {
-                library,
-                raw: raw.clone(),
-            }))
+            let scene = physics::resolve_scene(
+                raw,
+                raw.seed(overrides.seed),
+                Some(library.wind_record_s),
+                &ctx,
+            )?;
+            StudyKind::Physics(Box::new(PhysicsPlan { library, scene }))
         } else {
             if details.len() != 1 {
                 return Err(ctx.at("detail").inconsistent(

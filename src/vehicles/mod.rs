@@ -4,9 +4,11 @@
 //! * [`library`]: moving force, moving mass, sprung mass, quarter car, two-axle truck and car,
 //!   the HS20-44 11-DOF tractor–semitrailer; parameters in `data/vehicles/*.toml`.
 //! * [`traffic`]: Poisson arrivals per lane with class, gross weight and speed draws.
+//! * [`storm_traffic`]: open, restricted or closed over a hurricane passage (METHOD.md §6).
 
 pub mod library;
 pub mod model;
+pub mod storm_traffic;
 pub mod traffic;
 
 pub use self::library::{Builtin, G_MPS2, VehicleSpec};

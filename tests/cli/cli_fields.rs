@@ -10,8 +10,40 @@ fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_stormlife"))
 }
 
+/// The default study's text without its bridge (every `[bridge…]` / `[[bridge…]]` table cut
+/// out) and with `[wind] deck_points` (64 points along the 678 m deck): the wind points of a
+/// study of the wind alone (with a bridge they are its deck nodes).
+fn wind_only_text() -> String {
+    let luling = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/luling.toml");
+    let text = std::fs::read_to_string(luling).unwrap();
+    let mut out = String::new();
+    let mut in_bridge = false;
+    for line in text.lines() {
+        let t = line.trim_start();
+        if t.starts_with('[') {
+            in_bridge = t.starts_with("[bridge") || t.starts_with("[[bridge");
+        }
+        if !in_bridge {
+            out.push_str(line);
+            out.push('\n');
+            if t.starts_with("[wind]") {
+                out.push_str("deck_points = { from_m = 0.0, to_m = 678.0, count = 64 }\n");
+            }
+        }
+    }
+    out
+}
+
+/// [`wind_only_text`] as a file, written once for the tests of this process.
 fn study() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/luling.toml")
+    static STUDY: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    STUDY
+        .get_or_init(|| {
+            let p = tmp("wind-only.toml");
+            std::fs::write(&p, wind_only_text()).unwrap();
+            p
+        })
+        .clone()
 }
 
 fn tmp(name: &str) -> PathBuf {
@@ -206,6 +238,29 @@ fn bad_input_exits_2_naming_the_key() {
             ],
             "wind.deck_points.count",
         ),
+        // With a bridge the wind points are its deck nodes: deck_points too is refused.
+        (
+            vec![
+                "wind".into(),
+                {
+                    let luling = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/luling.toml");
+                    let text = std::fs::read_to_string(luling).unwrap().replacen(
+                        "\n[wind]\n",
+                        "\n[wind]\ndeck_points = { from_m = 0.0, to_m = 678.0, count = 64 }\n",
+                        1,
+                    );
+                    assert!(text.contains("deck_points"));
+                    let p = tmp("bridge-points.toml");
+                    std::fs::write(&p, text).unwrap();
+                    p.display().to_string()
+                },
+                "--event".into(),
+                "everyday".into(),
+                "--mean-speed-mps".into(),
+                "10".into(),
+            ],
+            "wind.deck_points",
+        ),
         (
             vec![
                 "wind".into(),
@@ -302,4 +357,31 @@ fn wind_hurricane_command_is_reproducible() {
         rms_u > 0.5 * sigma && rms_u < 1.5 * sigma,
         "{rms_u} vs {sigma}"
     );
+}
+
+/// Reference: issue #13 ("the wind field takes the bridge's deck nodes when a bridge is
+/// present"). `wind` on the default study samples at its bridge model's 101 deck nodes, the
+/// points the runs use, from 0 to the 678 m deck length.
+#[test]
+fn wind_points_of_a_bridge_study_are_its_deck_nodes() {
+    let out = tmp("bridge-points.parquet");
+    let luling = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/luling.toml");
+    let s = bin()
+        .args(["wind", luling.to_str().unwrap(), "--everyday"])
+        .args(["--mean-wind-mps", "12", "-q", "--out"])
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(s.success());
+    let (b, _, _) = read(&out);
+    let rows: usize = b.iter().map(|b| b.num_rows()).sum();
+    assert_eq!(rows, 101 * 2400);
+    let x = column(&b, "x_m");
+    let (lo, hi) = x
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    assert_eq!(lo, 0.0);
+    assert!((hi - 678.0).abs() < 1e-9, "{hi}");
 }

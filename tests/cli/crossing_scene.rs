@@ -33,8 +33,9 @@ use stormlife::fields::hurricane::Passage;
 use stormlife::fields::road::RoadClass;
 use stormlife::fields::spectra::Component;
 use stormlife::random::{Purpose, stream};
-use stormlife::scene::{Scene, TrafficState};
+use stormlife::scene::Scene;
 use stormlife::vehicles::Direction;
+use stormlife::vehicles::storm_traffic::TrafficState;
 
 fn luling() -> Scene {
     Scene::load(&repo("studies/luling.toml"), None).unwrap()
@@ -262,7 +263,6 @@ bridge_axis_deg = 0.0
 dt_s = 0.25
 cutoff_hz = 1.9
 everyday_duration_s = 60.0
-deck_points = { from_m = 0.0, to_m = 100.0, count = 4 }
 [hurricanes]
 [aero]
 depth_m = 2.9
