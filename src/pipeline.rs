@@ -458,6 +458,7 @@ fn physics_run(
     // opened, so a task without its library fails leaving no folder behind; read-write use
     // simulates only after the folder is opened (a refused folder costs no simulation).
     let setup_s = start.elapsed().as_secs_f64();
+    let panel_before = scene.local_report().is_some();
     let library_start = std::time::Instant::now();
     let early = match options.library_use {
         library_cache::LibraryUse::ReadWrite => None,
@@ -533,7 +534,18 @@ fn physics_run(
     )
     .map_err(crate::Error::after_resolve)?;
     progress.note(&library_note(&library, &model, &names));
-    let library_s = library_early_s + library_late.elapsed().as_secs_f64();
+    let mut library_s = library_early_s + library_late.elapsed().as_secs_f64();
+    // The deck panel of local details is solved on first use: by the library's crossings when
+    // it is simulated (timed on its own, out of the library's time), else by the first storm
+    // crossing (inside the realisations' time).
+    let mut before = vec![("resolve and modes", setup_s)];
+    if !panel_before && let Some(r) = scene.local_report() {
+        let p = &r.panel;
+        let panel_s = (p.mesh + p.assembly + p.factorisation + p.surfaces).as_secs_f64();
+        library_s = (library_s - panel_s).max(0.0);
+        before.push(("deck panel", panel_s));
+    }
+    before.push(("library", library_s));
     let outcome = runner::run_in(
         &model,
         opening,
@@ -542,17 +554,10 @@ fn physics_run(
         &[table],
         progress,
         start,
+        &before,
     )
     .map_err(crate::Error::after_resolve)?;
-    Ok(match outcome {
-        RunOutcome::Complete(mut summary) => {
-            summary
-                .stages
-                .splice(0..0, [("setup", setup_s), ("library", library_s)]);
-            RunOutcome::Complete(summary)
-        }
-        other => other,
-    })
+    Ok(outcome)
 }
 
 /// The COV of the everyday damage that issue #16 asks the library for (reported, not yet

@@ -9,7 +9,15 @@ use stormlife::study::{Overrides, Plan};
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Study file (TOML).
-    pub study: PathBuf,
+    #[arg(required_unless_present_any = ["explain", "schema"])]
+    pub study: Option<PathBuf>,
+    /// Print one key's entry of the study schema (type, unit, default, allowed range,
+    /// meaning, source), e.g. `--explain hurricanes.window`; a table's name lists its keys.
+    #[arg(long, value_name = "KEY", conflicts_with = "schema")]
+    pub explain: Option<String>,
+    /// Print the study schema reference (the generated part of docs/STUDY.md) as Markdown.
+    #[arg(long)]
+    pub schema: bool,
     /// Seed overriding the study's.
     #[arg(long)]
     pub seed: Option<u64>,
@@ -22,8 +30,28 @@ pub struct Args {
 }
 
 pub fn execute(args: Args, global: Global) -> Result<()> {
+    use stormlife::study::schema;
+    if args.schema {
+        print!("{}", schema::markdown());
+        return Ok(());
+    }
+    if let Some(key) = &args.explain {
+        return match schema::explain(key) {
+            Ok(entry) => {
+                print!("{entry}");
+                Ok(())
+            }
+            Err(close) => Err(stormlife::Error::Usage(format!(
+                "--explain {key}: not a key of the study schema; close matches: {}",
+                close.join(", ")
+            ))),
+        };
+    }
+    let Some(study) = &args.study else {
+        return Err(stormlife::Error::Usage("check needs a study file".into()));
+    };
     let plan = Plan::load(
-        &args.study,
+        study,
         Overrides {
             seed: args.seed,
             realisations: args.realisations,
@@ -53,7 +81,7 @@ pub fn execute(args: Args, global: Global) -> Result<()> {
             println!("--- the composed study (after extends/remove) ---");
             print!("{}", plan.text);
         }
-        println!("ok: {} is a valid study", args.study.display());
+        println!("ok: {} is a valid study", study.display());
     }
     Ok(())
 }

@@ -196,6 +196,7 @@ pub fn execute(args: Args, global: Global) -> Result<()> {
             sets: global.sets.clone(),
         },
     )?;
+    let read_s = started.elapsed().as_secs_f64();
     let shard = shard(&args)?;
     let block_size = args
         .block_size
@@ -343,12 +344,14 @@ pub fn execute(args: Args, global: Global) -> Result<()> {
             return Ok(());
         }
     };
+    let mut stages = vec![("read study", read_s)];
+    stages.extend_from_slice(&summary.stages);
     println!(
         "{}: {} realisations × {} years {}",
         plan.name,
         summary.realisations,
         summary.years,
-        wall_times(started.elapsed().as_secs_f64(), &summary.stages)
+        wall_times(started.elapsed().as_secs_f64(), &stages)
     );
     if summary.blocks_resumed > 0 {
         println!(

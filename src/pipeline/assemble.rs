@@ -45,6 +45,7 @@ pub(super) fn assemble(
     identity: &Identity,
     sources: &[&Path],
     stop_note: Option<&str>,
+    stages: &[(&str, f64)],
     annual: AnnualOutput,
     progress: &dyn Progress,
 ) -> Result<RunSummary> {
@@ -183,6 +184,17 @@ pub(super) fn assemble(
     ];
     if let Some(note) = stop_note {
         facts.push(("stop rule".to_string(), note.to_string()));
+    }
+    if !stages.is_empty() {
+        // The output stage (these tables, the plots and this page) is still running.
+        let times: Vec<String> = stages
+            .iter()
+            .map(|(name, s)| format!("{name} {s:.2} s"))
+            .collect();
+        facts.push((
+            "wall time".to_string(),
+            format!("{}; then the tables, plots and this page", times.join(", ")),
+        ));
     }
     files.push(crate::output::report::write(out_dir, &facts)?);
     failed_lives_y.sort_by(f64::total_cmp);
@@ -474,7 +486,7 @@ pub fn merge(
         .iter()
         .map(|o| found[o.unwrap_or(0)].0.as_path())
         .collect();
-    let mut summary = assemble(out_dir, &identity, &sources, None, annual, progress)?;
+    let mut summary = assemble(out_dir, &identity, &sources, None, &[], annual, progress)?;
     progress.stage_done();
     if let Some(library) = shared_library(&found)? {
         summary.files.push(library.write_to(out_dir)?);

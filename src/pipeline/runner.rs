@@ -439,7 +439,17 @@ pub fn run_model_with<M: RealisationModel>(
         &results,
         model.stop_rule().is_some(),
     )?;
-    run_in(model, opening, options, orchestration, &[], progress, start)
+    let setup = [("setup", start.elapsed().as_secs_f64())];
+    run_in(
+        model,
+        opening,
+        options,
+        orchestration,
+        &[],
+        progress,
+        start,
+        &setup,
+    )
 }
 
 /// A run folder opened for a run: locked, its identity checked.
@@ -495,6 +505,10 @@ pub fn open(
 /// results (a whole run) or leave the blocks for `merge` (a shard). `companions` are files the
 /// study kind wrote into the folder itself (the physics study's library table), listed with the
 /// results in the manifest.
+/// `before` holds the wall times of the stages the caller ran before (resolve and modes, deck
+/// panel, library): the summary and the report list them with the realisations' and the
+/// output's.
+#[allow(clippy::too_many_arguments)]
 pub fn run_in<M: RealisationModel>(
     model: &M,
     opening: Opening,
@@ -503,6 +517,7 @@ pub fn run_in<M: RealisationModel>(
     companions: &[PathBuf],
     progress: &dyn Progress,
     start: Instant,
+    before: &[(&'static str, f64)],
 ) -> Result<RunOutcome> {
     let dir = &options.out_dir;
     let shard = orchestration.shard;
@@ -541,7 +556,7 @@ pub fn run_in<M: RealisationModel>(
     }
     match shard {
         None => Ok(RunOutcome::Complete(whole(
-            model, folder, &done, options, companions, progress, start,
+            model, folder, &done, options, companions, progress, start, before,
         )?)),
         Some(shard) => {
             let blocks = folder.manifest().blocks();
@@ -578,6 +593,7 @@ pub fn identity_of(
 
 /// Compute the blocks of a whole run not in `done`, then assemble the results and remove
 /// the blocks.
+#[allow(clippy::too_many_arguments)]
 fn whole<M: RealisationModel>(
     model: &M,
     mut folder: RunFolder,
@@ -586,12 +602,15 @@ fn whole<M: RealisationModel>(
     companions: &[PathBuf],
     progress: &dyn Progress,
     start: Instant,
+    before: &[(&'static str, f64)],
 ) -> Result<RunSummary> {
     let rule = model.stop_rule();
     let computing = Instant::now();
     let stopped = compute(model, &folder, done, options, progress, rule)?;
     let realisations_s = computing.elapsed().as_secs_f64();
     let assembling = Instant::now();
+    let mut stages_so_far = before.to_vec();
+    stages_so_far.push(("realisations", realisations_s));
     let identity = folder.manifest().identity.clone();
     let used = stopped.map_or(identity.layout().blocks(), |s| s.blocks);
     let sources = vec![folder.dir(); used as usize];
@@ -607,6 +626,7 @@ fn whole<M: RealisationModel>(
         &identity,
         &sources,
         note.as_deref(),
+        &stages_so_far,
         options.annual,
         // A whole run's bar is the realisations'; assembling is its last short stage.
         &Silent,
@@ -615,10 +635,8 @@ fn whole<M: RealisationModel>(
     folder.mark_assembled(&summary.files)?;
     summary.blocks_resumed = done.iter().filter(|&&b| b < used).count() as u64;
     summary.stopped = stopped;
-    summary.stages = vec![
-        ("realisations", realisations_s),
-        ("tables and plots", assembling.elapsed().as_secs_f64()),
-    ];
+    stages_so_far.push(("tables and plots", assembling.elapsed().as_secs_f64()));
+    summary.stages = stages_so_far;
     summary.seconds = start.elapsed().as_secs_f64();
     Ok(summary)
 }

@@ -138,6 +138,7 @@ impl<'a> Ctx<'a> {
 
     /// A finite value.
     pub fn finite(&self, v: f64) -> Result<f64, StudyError> {
+        self.note(|| "finite".into());
         if v.is_finite() {
             Ok(v)
         } else {
@@ -147,6 +148,7 @@ impl<'a> Ctx<'a> {
 
     /// A finite value > 0.
     pub fn positive(&self, v: f64) -> Result<f64, StudyError> {
+        self.note(|| "> 0".into());
         if v.is_finite() && v > 0.0 {
             Ok(v)
         } else {
@@ -156,6 +158,7 @@ impl<'a> Ctx<'a> {
 
     /// A finite value ≥ 0.
     pub fn non_negative(&self, v: f64) -> Result<f64, StudyError> {
+        self.note(|| "≥ 0".into());
         if v.is_finite() && v >= 0.0 {
             Ok(v)
         } else {
@@ -165,6 +168,7 @@ impl<'a> Ctx<'a> {
 
     /// A finite value in the closed interval [lo, hi].
     pub fn within(&self, v: f64, lo: f64, hi: f64) -> Result<f64, StudyError> {
+        self.note(|| format!("{lo} to {hi}"));
         if v.is_finite() && v >= lo && v <= hi {
             Ok(v)
         } else {
@@ -179,11 +183,46 @@ impl<'a> Ctx<'a> {
         lo: T,
         hi: T,
     ) -> Result<T, StudyError> {
+        self.note(|| format!("{lo} to {hi}"));
         if v >= lo && v <= hi {
             Ok(v)
         } else {
             Err(self.invalid(v, format!("allowed range is {lo} to {hi}")))
         }
+    }
+}
+
+/// A range check a resolver made: the key path and the rule (`> 0`, `≥ 0`, `finite`,
+/// `0 to 1`), for the schema's test that the documented ranges are the ones applied.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Checked {
+    pub key: String,
+    pub rule: String,
+}
+
+thread_local! {
+    static RECORD: RefCell<Option<Vec<Checked>>> = const { RefCell::new(None) };
+}
+
+/// Run `f`, recording every range check the [`Ctx`] helpers make on this thread.
+pub fn record_checks<R>(f: impl FnOnce() -> R) -> (R, Vec<Checked>) {
+    RECORD.with(|r| *r.borrow_mut() = Some(Vec::new()));
+    let out = f();
+    let checks = RECORD.with(|r| r.borrow_mut().take()).unwrap_or_default();
+    (out, checks)
+}
+
+impl Ctx<'_> {
+    /// Record a check when [`record_checks`] is on (a no-op otherwise).
+    fn note(&self, rule: impl FnOnce() -> String) {
+        RECORD.with(|r| {
+            if let Some(list) = r.borrow_mut().as_mut() {
+                list.push(Checked {
+                    key: self.key.clone(),
+                    rule: rule(),
+                });
+            }
+        });
     }
 }
 

@@ -16,8 +16,9 @@ pub mod fields;
 pub mod lifecycle;
 pub mod physics;
 pub mod plan;
-mod raw;
+pub(crate) mod raw;
 pub mod scalar;
+pub mod schema;
 pub mod set;
 pub mod vehicles;
 

@@ -20,4 +20,5 @@ mod malformed_input;
 mod malformed_physics;
 mod output_schema;
 mod parquet_codecs;
+mod schema_doc;
 mod study_set;

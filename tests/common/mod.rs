@@ -49,6 +49,22 @@ pub fn snapshot(dir: &Path) -> std::collections::BTreeMap<PathBuf, Vec<u8>> {
     out
 }
 
+/// A run folder's snapshot without the one line that differs between two runs of the same
+/// study: the wall-time row of `report.html` (the run's own facts).
+pub fn without_wall_time(
+    mut snap: std::collections::BTreeMap<PathBuf, Vec<u8>>,
+) -> std::collections::BTreeMap<PathBuf, Vec<u8>> {
+    if let Some(page) = snap.get_mut(Path::new("report.html")) {
+        let text = String::from_utf8_lossy(page).into_owned();
+        let kept: Vec<&str> = text
+            .split_inclusive('\n')
+            .filter(|l| !l.starts_with("<tr><th>wall time</th>"))
+            .collect();
+        *page = kept.concat().into_bytes();
+    }
+    snap
+}
+
 /// Two snapshots hold the same files with the same bytes (a failure names the files, not
 /// their bytes).
 pub fn assert_same_files(

@@ -77,7 +77,28 @@ fn progress_log_lines_when_stderr_is_not_a_terminal() {
         "--out",
         s(&quick_out),
     ];
-    let err = run(&quick);
+    let o = common::stormlife_env(&quick, &[("STORMLIFE_PROGRESS_DELAY_MS", "0")], &[]);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    let err = common::stderr(&o);
+    // The summary's stages (issue #19), disjoint parts of the total: the library's too.
+    let (total, stages) = crate::report::stage_times(&common::stdout(&o));
+    let names: Vec<&str> = stages.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "read study",
+            "resolve and modes",
+            "library",
+            "realisations",
+            "tables and plots"
+        ],
+        "{stages:?}"
+    );
+    let sum: f64 = stages.iter().map(|(_, t)| t).sum();
+    assert!(
+        sum <= total + 0.005 * stages.len() as f64,
+        "{stages:?} > {total}"
+    );
     for stage in ["library simulations", "realisations"] {
         let got = lines(&err, stage);
         let Some(&(done, total, percent)) = got.last() else {

@@ -9,7 +9,7 @@
 //! the folder exactly as it was.
 
 use crate::common;
-use crate::common::{assert_same_files as assert_same, snapshot};
+use crate::common::{assert_same_files as assert_same, snapshot, without_wall_time};
 use crate::common::{path_str as s, refused, succeeds as ok};
 
 use std::path::Path;
@@ -85,7 +85,7 @@ fn a_refused_run_leaves_the_folder_byte_identical() {
 /// Setup: a run of the quick study (seed 11, library simulated: seconds) is started; once its
 /// manifest appears it holds the folder's lock, and a second process (seed 12) on the same
 /// folder is refused (exit status 2). The first run then finishes and its folder equals, byte
-/// for byte, an uninterrupted run of seed 11 alone. Should the first run finish before the
+/// for byte, an uninterrupted run of seed 11 alone (but for the report's wall-time row). Should the first run finish before the
 /// second process asks, the attempt proves nothing and is repeated.
 #[test]
 fn a_second_process_is_refused_and_the_first_run_is_intact() {
@@ -118,7 +118,11 @@ fn a_second_process_is_refused_and_the_first_run_is_intact() {
         conclusive,
         "the first run always finished before the second"
     );
-    assert_same(&snapshot(&dir), &snapshot(&reference), "the first run");
+    assert_same(
+        &without_wall_time(snapshot(&dir)),
+        &without_wall_time(snapshot(&reference)),
+        "the first run",
+    );
 }
 
 /// Setup: the quick (physics) study's finished run, then a measured-spectrum run into the same
@@ -142,7 +146,11 @@ fn a_finished_folder_of_another_study_is_replaced_whole() {
     ok(&measured(&dir, &[]));
     let fresh = base.join("fresh");
     ok(&measured(&fresh, &[]));
-    assert_same(&snapshot(&dir), &snapshot(&fresh), "the replaced folder");
+    assert_same(
+        &without_wall_time(snapshot(&dir)),
+        &without_wall_time(snapshot(&fresh)),
+        "the replaced folder",
+    );
 }
 
 /// Setup: a folder with the user's own `annual.parquet` and `notes.txt` and no manifest. `run`
