@@ -167,7 +167,8 @@ impl Progress for Bar {
     }
 }
 
-/// `in 8.31 s (setup 0.41 s, library 5.02 s, realisations 2.31 s, tables and plots 0.20 s)`:
+/// `in 8.31 s (read study 0.02 s, resolve and modes 0.41 s, library 5.02 s, realisations 2.31 s,
+/// tables and plots 0.20 s)`:
 /// the wall time of the whole command and of each stage it ran.
 pub fn wall_times(total_s: f64, stages: &[(&str, f64)]) -> String {
     let parts: Vec<String> = stages

@@ -175,7 +175,15 @@ pub fn markdown() -> String {
     );
     for table in TABLES {
         let headers: Vec<String> = table.at.iter().map(|a| header(a)).collect();
-        out.push_str(&format!("\n### {}\n\n", headers.join(", ")));
+        // A scalar's table is written inline at its key (`speed_mps = { … }`), not as a section.
+        let scalar =
+            entries().any(|(p, _, k)| k.kind == "scalar" && table.at.contains(&p.as_str()));
+        if scalar {
+            let keys: Vec<String> = table.at.iter().map(|a| format!("`{a}`")).collect();
+            out.push_str(&format!("\n### Scalars: {}\n\n", keys.join(", ")));
+        } else {
+            out.push_str(&format!("\n### {}\n\n", headers.join(", ")));
+        }
         if !table.meaning.is_empty() {
             out.push_str(&format!("{}\n\n", table.meaning));
         }
