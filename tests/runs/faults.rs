@@ -36,7 +36,12 @@ fn snapshot(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
 }
 
 fn assert_same_folder(reference: &Path, dir: &Path, stage: &str) {
-    common::assert_same_files(&snapshot(dir), &snapshot(reference), stage);
+    // The report's wall-time row is the run's own (an interrupted run's stages differ).
+    common::assert_same_files(
+        &common::without_wall_time(snapshot(dir)),
+        &common::without_wall_time(snapshot(reference)),
+        stage,
+    );
 }
 
 /// Any temporary file (`.NAME.tmp-PID`) under `dir`.
