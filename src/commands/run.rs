@@ -167,7 +167,8 @@ impl Progress for Bar {
     }
 }
 
-/// `in 8.31 s (setup 0.41 s, library 5.02 s, realisations 2.31 s, tables and plots 0.20 s)`:
+/// `in 8.31 s (read study 0.02 s, resolve and modes 0.41 s, library 5.02 s, realisations 2.31 s,
+/// tables and plots 0.20 s)`:
 /// the wall time of the whole command and of each stage it ran.
 pub fn wall_times(total_s: f64, stages: &[(&str, f64)]) -> String {
     let parts: Vec<String> = stages
@@ -196,6 +197,7 @@ pub fn execute(args: Args, global: Global) -> Result<()> {
             sets: global.sets.clone(),
         },
     )?;
+    let read_s = started.elapsed().as_secs_f64();
     let shard = shard(&args)?;
     let block_size = args
         .block_size
@@ -343,12 +345,14 @@ pub fn execute(args: Args, global: Global) -> Result<()> {
             return Ok(());
         }
     };
+    let mut stages = vec![("read study", read_s)];
+    stages.extend_from_slice(&summary.stages);
     println!(
         "{}: {} realisations × {} years {}",
         plan.name,
         summary.realisations,
         summary.years,
-        wall_times(started.elapsed().as_secs_f64(), &summary.stages)
+        wall_times(started.elapsed().as_secs_f64(), &stages)
     );
     if summary.blocks_resumed > 0 {
         println!(
