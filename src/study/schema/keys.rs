@@ -2075,9 +2075,9 @@ pub static TABLES: &[Table] = &[
                 "deck_points",
                 "",
                 "table",
-                "required",
-                "",
-                "Evenly spaced wind points along the deck: `{ from_m, to_m, count }`.",
+                "required without a [bridge]",
+                "refused with a [bridge]",
+                "Evenly spaced wind points along the deck: `{ from_m, to_m, count }`, for a study of the wind alone; with a `[bridge]` the wind points are its deck nodes.",
                 "",
             ),
             key(
