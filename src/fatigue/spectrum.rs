@@ -124,25 +124,77 @@ impl ScaledDamage {
     /// positive range below it and one at infinity every range, so neither is searched (the
     /// same indices as the search, found without it).
     pub fn damage(&self, k: f64) -> f64 {
+        self.damage_hinted(k, &mut Hint::default())
+    }
+
+    /// [`Self::damage`], each segment boundary searched from where `hint` says the previous
+    /// evaluation found it (and `hint` updated): a path of slowly changing stress factors
+    /// (a year's corrosion amplification grows by a fraction of a per cent) finds its bounds in
+    /// one or two comparisons instead of a binary search (issue #20). The indices, and so the
+    /// damage, are those of the plain search for any hint, to the bit.
+    pub fn damage_hinted(&self, k: f64, hint: &mut Hint) -> f64 {
         let r = &self.ranges_mpa;
-        let below = |b: f64| {
-            if b <= 0.0 {
-                0
-            } else if b == f64::INFINITY {
-                r.len()
-            } else {
-                r.partition_point(|&s| k * s < b)
-            }
-        };
         let mut d = 0.0;
-        for (lower, upper, slope, constant, prefix) in &self.segments {
-            let lo = below(*lower);
-            let hi = below(*upper);
+        for (s, (lower, upper, slope, constant, prefix)) in self.segments.iter().enumerate() {
+            let mut below = |b: f64, slot: usize| {
+                if b <= 0.0 {
+                    0
+                } else if b == f64::INFINITY {
+                    r.len()
+                } else {
+                    let found = below_from(r, k, b, hint.get(slot));
+                    hint.set(slot, found);
+                    found
+                }
+            };
+            let lo = below(*lower, 2 * s);
+            let hi = below(*upper, 2 * s + 1);
             if hi > lo {
                 d += k.powf(*slope) * (prefix[hi] - prefix[lo]) / constant;
             }
         }
         d
+    }
+}
+
+/// Segment bounds kept by [`ScaledDamage::damage_hinted`]: the start of the next search (any
+/// value is correct, a near one fast). Curves have at most two segments; bounds of further
+/// segments are searched without a hint.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Hint([usize; 4]);
+
+impl Hint {
+    fn get(&self, slot: usize) -> usize {
+        self.0.get(slot).copied().unwrap_or(0)
+    }
+
+    fn set(&mut self, slot: usize, at: usize) {
+        if let Some(s) = self.0.get_mut(slot) {
+            *s = at;
+        }
+    }
+}
+
+/// The number of ranges with `k·S < b` (`ranges` ascending): `ranges.partition_point(|S| k·S
+/// < b)` exactly, looked for first next to `hint` (two comparisons when the answer is within
+/// one of it), then by bisection of the side it lies on.
+fn below_from(ranges: &[f64], k: f64, b: f64, hint: usize) -> usize {
+    let n = ranges.len();
+    let h = hint.min(n);
+    let inside = |i: usize| k * ranges[i] < b;
+    if h < n && inside(h) {
+        // The answer lies in (h, n].
+        if h + 1 == n || !inside(h + 1) {
+            h + 1
+        } else {
+            h + 2 + ranges[h + 2..].partition_point(|&s| k * s < b)
+        }
+    } else if h == 0 || inside(h - 1) {
+        h
+    } else if h == 1 || inside(h - 2) {
+        h - 1
+    } else {
+        ranges[..h - 2].partition_point(|&s| k * s < b)
     }
 }
 
@@ -165,6 +217,39 @@ mod tests {
             let fast = ScaledDamage::new(&spectrum, &curve).damage(k);
             let direct = miner::damage(spectrum.pairs().map(|(s, n)| (k * s, n)), &curve);
             prop_assert!((fast - direct).abs() <= 1e-12 * direct.max(1e-300), "{fast} vs {direct}");
+        }
+
+        /// A hinted search finds the plain search's index from any hint (ties included: the
+        /// ranges repeat values), so hinted damage equals the plain damage to the bit.
+        #[test]
+        fn hinted_search_is_the_plain_search(
+            mut ranges in proptest::collection::vec(prop::sample::select(vec![1.0f64, 2.5, 7.0, 9.5, 30.0, 44.9, 45.0, 90.0]), 0..30),
+            k in 0.3f64..3.0,
+            b in prop::sample::select(vec![0.5f64, 7.0, 45.0, 82.7, 400.0]),
+            hint in 0usize..40,
+        ) {
+            ranges.sort_by(f64::total_cmp);
+            let plain = ranges.partition_point(|&s| k * s < b);
+            prop_assert_eq!(below_from(&ranges, k, b, hint), plain);
+        }
+    }
+
+    /// Along a path of growing and falling stress factors the hinted damage equals the plain
+    /// damage bit for bit, under every tail rule.
+    #[test]
+    fn hinted_damage_equals_plain_damage_along_a_path() {
+        let spectrum =
+            Spectrum::from_pairs((1..200).map(|i| (0.7 * f64::from(i), 1.0 / f64::from(i))));
+        for curve in ["aashto:C'", "aashto:C'/slope5", "aashto:C'/cutoff", "en:71"] {
+            let d = ScaledDamage::new(&spectrum, &SnCurve::parse(curve).unwrap());
+            let mut hint = Hint::default();
+            for i in 0..400 {
+                let k = 0.5 + 0.004 * f64::from(i % 250) + if i > 300 { 1.0 } else { 0.0 };
+                assert_eq!(
+                    d.damage_hinted(k, &mut hint).to_bits(),
+                    d.damage(k).to_bits()
+                );
+            }
         }
     }
 

@@ -1,11 +1,17 @@
 //! Loads of a realisation as annual Miner damage functions of the stress factor.
 
-use crate::fatigue::spectrum::ScaledDamage;
+use crate::fatigue::spectrum::{Hint, ScaledDamage};
 
 /// Nominal Miner damage (design S-N curve of the given stage) that the loads of year `year`
 /// (1-based) cause when every stress range is multiplied by `k`.
 pub trait AnnualLoad {
     fn damage(&self, year: u32, k: f64, stage: usize) -> f64;
+
+    /// [`Self::damage`] with the spectrum searches started where `hint` says (the same value
+    /// to the bit, [`ScaledDamage::damage_hinted`]); a load without hinted searches ignores it.
+    fn damage_hinted(&self, year: u32, k: f64, stage: usize, _hint: &mut Hint) -> f64 {
+        self.damage(year, k, stage)
+    }
 }
 
 /// Truck traffic with a measured stress-range spectrum per passage for each vehicle class:
@@ -28,10 +34,14 @@ pub struct TruckTraffic<'a> {
 
 impl AnnualLoad for TruckTraffic<'_> {
     fn damage(&self, year: u32, k: f64, stage: usize) -> f64 {
+        self.damage_hinted(year, k, stage, &mut Hint::default())
+    }
+
+    fn damage_hinted(&self, year: u32, k: f64, stage: usize, hint: &mut Hint) -> f64 {
         let per_passage: f64 = self.spectra.per_stage[stage]
             .iter()
             .zip(&self.spectra.shares)
-            .map(|(d, share)| share * d.damage(k))
+            .map(|(d, share)| share * d.damage_hinted(k, hint))
             .sum();
         self.passages[year as usize - 1] * per_passage
     }

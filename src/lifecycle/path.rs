@@ -12,6 +12,7 @@
 
 use super::loads::AnnualLoad;
 use crate::fatigue::corrosion::{CategoryMigration, Penetration, Section, StrengthCurve};
+use crate::fatigue::spectrum::Hint;
 
 /// How the detail ages: the corroding section (None: stresses are not amplified), the S-N
 /// category migration (the step model) and the continuous fatigue-strength loss (None: none),
@@ -63,10 +64,18 @@ impl Ageing {
 }
 
 /// Cumulative nominal damage D_nom(y; e) for y = 1..=states.len(), stress factor `e`, into `out`.
+/// The spectrum searches of each year start where the previous year's ended
+/// ([`AnnualLoad::damage_hinted`]: the same sums, found faster).
 pub fn cumulative_damage(states: &[YearState], load: &impl AnnualLoad, e: f64, out: &mut [f64]) {
     let mut total = 0.0;
+    let mut hint = Hint::default();
     for (y, (state, slot)) in states.iter().zip(out.iter_mut()).enumerate() {
-        total += load.damage(y as u32 + 1, e * state.amplification, state.stage);
+        total += load.damage_hinted(
+            y as u32 + 1,
+            e * state.amplification,
+            state.stage,
+            &mut hint,
+        );
         *slot = total;
     }
 }
