@@ -38,11 +38,17 @@ impl AnnualLoad for TruckTraffic<'_> {
     }
 
     fn damage_hinted(&self, year: u32, k: f64, stage: usize, hint: &mut Hint) -> f64 {
-        let per_passage: f64 = self.spectra.per_stage[stage]
+        self.passages[year as usize - 1] * self.spectra.per_passage(k, stage, hint)
+    }
+}
+
+impl TruckSpectra {
+    /// Σ_c share_c · D_c(k): the damage of one passage of the mix under the stage's curve.
+    pub fn per_passage(&self, k: f64, stage: usize, hint: &mut Hint) -> f64 {
+        self.per_stage[stage]
             .iter()
-            .zip(&self.spectra.shares)
+            .zip(&self.shares)
             .map(|(d, share)| share * d.damage_hinted(k, hint))
-            .sum();
-        self.passages[year as usize - 1] * per_passage
+            .sum()
     }
 }

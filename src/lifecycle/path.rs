@@ -43,22 +43,52 @@ impl Ageing {
     /// The states of years 1..=`years` for a penetration law, into `out` (cleared first).
     pub fn states(&self, penetration: &Penetration, years: u32, out: &mut Vec<YearState>) {
         out.clear();
+        let aged = self.of(penetration);
+        out.extend((1..=years).map(|y| aged.state(y)));
+    }
+
+    /// The detail ageing under one penetration law, for its states year by year
+    /// ([`Aged::state`]; the same values as [`Self::states`]).
+    pub fn of<'a>(&'a self, penetration: &'a Penetration) -> Aged<'a> {
         let reference_um = penetration.depth_um(self.reference_y);
-        for y in 1..=years {
-            let mid_um = penetration.depth_um(f64::from(y) - 0.5);
-            let section = match &self.section {
-                Some(section) => section.amplification(mid_um, reference_um),
-                None => 1.0,
-            };
-            let amplification = match &self.strength {
-                Some(curve) => section / curve.factor(mid_um),
-                None => section,
-            };
-            out.push(YearState {
-                penetration_um: penetration.depth_um(f64::from(y)),
-                amplification,
-                stage: self.migration.stage(mid_um),
-            });
+        Aged {
+            ageing: self,
+            penetration,
+            reference_stress: self
+                .section
+                .as_ref()
+                .map(|s| s.stress_per_unit_action(reference_um)),
+        }
+    }
+}
+
+/// A detail ageing under one penetration law: the state of any year, computed when asked (a
+/// life carried past the service life asks only for the years it survives).
+#[derive(Debug, Clone, Copy)]
+pub struct Aged<'a> {
+    ageing: &'a Ageing,
+    penetration: &'a Penetration,
+    /// The section's stress per unit action when the loads were measured (None: no section).
+    reference_stress: Option<f64>,
+}
+
+impl Aged<'_> {
+    /// The state of year `y` (1-based): the section's amplification a(C) at mid-year over the
+    /// reference ([`Section::amplification`], its reference stress computed once), over γ(C).
+    pub fn state(&self, y: u32) -> YearState {
+        let mid_um = self.penetration.depth_um(f64::from(y) - 0.5);
+        let section = match (&self.ageing.section, self.reference_stress) {
+            (Some(section), Some(reference)) => section.stress_per_unit_action(mid_um) / reference,
+            _ => 1.0,
+        };
+        let amplification = match &self.ageing.strength {
+            Some(curve) => section / curve.factor(mid_um),
+            None => section,
+        };
+        YearState {
+            penetration_um: self.penetration.depth_um(f64::from(y)),
+            amplification,
+            stage: self.ageing.migration.stage(mid_um),
         }
     }
 }

@@ -5,8 +5,7 @@ use super::runner::{RealisationModel, StopRule, Table, TailSums};
 use super::tables::{self, ANNUAL_FILE, REALISATIONS_FILE};
 use crate::fatigue::corrosion::{CategoryMigration, Penetration};
 use crate::fatigue::sn::{SnCurve, TailRule};
-use crate::fatigue::spectrum::{ScaledDamage, Spectrum};
-use crate::lifecycle::loads::AnnualLoad as _;
+use crate::fatigue::spectrum::{Hint, ScaledDamage, Spectrum};
 use crate::lifecycle::path::{Life, cumulative_damage, life_to_horizon};
 use crate::lifecycle::{
     Ageing, ConditionalModel, EstimatorSums, TruckSpectra, YearState, loads::TruckTraffic,
@@ -185,19 +184,16 @@ impl<'a> MeasuredModel<'a> {
             c.model
                 .sample(&mut self.seeds.stream(index, Purpose::Corrosion))
         });
-        // States and passages to the life horizon; the reliability years' are the first `years`.
+        // States and passages of the reliability years; later years' only while the detail
+        // survives (the same values, computed when the life asks for them).
         let horizon = self.plan.life_horizon_y;
-        let mut states = Vec::with_capacity(horizon as usize);
-        self.ageing.states(
-            &penetration.unwrap_or(Penetration::NONE),
-            horizon,
-            &mut states,
-        );
-        let mut passages = vec![0.0; horizon as usize];
+        let penetration_law = penetration.unwrap_or(Penetration::NONE);
+        let aged = self.ageing.of(&penetration_law);
+        let states: Vec<YearState> = (1..=years as u32).map(|y| aged.state(y)).collect();
+        let mut passages = vec![0.0; years];
         self.plan
             .traffic
             .passages_to_horizon(&traffic, self.plan.service_life_y, &mut passages);
-        let later_states = states.split_off(years);
         // The realisation's own path, with its stress-model error and S-N factor.
         let mut damage = vec![0.0; years];
         let conditional = self
@@ -205,11 +201,8 @@ impl<'a> MeasuredModel<'a> {
             .paths(&states, &passages, &resistance, &mut damage, false);
         // Past the service life the realisation's traffic carries on (growth and cap as the
         // study says) with the detail corroding on.
-        let load = TruckTraffic {
-            spectra: &self.own.spectra,
-            passages: &passages,
-        };
         let r = &resistance;
+        let mut hint = Hint::default();
         let life_y = life_to_horizon(
             &damage,
             r.sn_factor,
@@ -217,8 +210,17 @@ impl<'a> MeasuredModel<'a> {
             service as u32,
             horizon,
             |y| {
-                let s = later_states[(y - 1) as usize - years];
-                load.damage(y, r.stress_error * s.amplification, s.stage)
+                let s = aged.state(y);
+                let passages =
+                    self.plan
+                        .traffic
+                        .passages_in_year(&traffic, self.plan.service_life_y, y);
+                passages
+                    * self.own.spectra.per_passage(
+                        r.stress_error * s.amplification,
+                        s.stage,
+                        &mut hint,
+                    )
             },
         );
         // True damage D(y) = D_nom(y; e)/ε_A.

@@ -89,6 +89,16 @@ impl TrafficVolume {
             out[service_life_y as usize..].fill(held);
         }
     }
+
+    /// The passages of year `y` (1-based) alone, as [`Self::passages_to_horizon`] gives them
+    /// (the same value to the bit): for a life carried on year by year only while it lasts.
+    pub fn passages_in_year(&self, draw: &TrafficDraw, service_life_y: u32, y: u32) -> f64 {
+        let y = match self.cap_per_day {
+            None => y.min(service_life_y),
+            Some(_) => y,
+        };
+        self.days_per_year * self.lane_fraction * self.adtt_at(draw, f64::from(y - 1) + 0.5)
+    }
 }
 
 #[cfg(test)]
@@ -123,6 +133,9 @@ mod tests {
         let mut long = [0.0; 60];
         model.passages_to_horizon(&draw, 10, &mut long);
         assert_eq!(long, out);
+        for (y, p) in (1..).zip(long) {
+            assert_eq!(model.passages_in_year(&draw, 10, y).to_bits(), p.to_bits());
+        }
         // … and an uncapped one is held at its year-10 level.
         let uncapped = TrafficVolume {
             cap_per_day: None,
@@ -132,5 +145,11 @@ mod tests {
         let year_10 = 365.0 * 0.85 * 1000.0 * 1.02f64.powf(9.5);
         assert!((long[9] - year_10).abs() < 1e-9);
         assert!(long[10..].iter().all(|&p| p == long[9]));
+        for (y, p) in (1..).zip(long) {
+            assert_eq!(
+                uncapped.passages_in_year(&draw, 10, y).to_bits(),
+                p.to_bits()
+            );
+        }
     }
 }
