@@ -150,20 +150,28 @@ pub fn write(out: &Path, parts: &[PathBuf], meta: &FileMeta) -> Result<PathBuf> 
             ),
             None => None,
         };
+        // Rows come realisation by realisation, each through the same groups in the same
+        // order: the group after the previous row's is tried first, the map only when the key
+        // is another (the same groups, without a hash per row: issue #20).
+        let mut next = 0usize;
         for i in 0..b.num_rows() {
-            let key = (
-                detail.map_or(String::new(), |d| d.value(i).to_string()),
-                year.value(i),
-            );
-            let g = match index.get(&key) {
-                Some(&g) => g,
-                None => {
-                    index.insert(key.clone(), groups.len());
-                    groups.push(key);
-                    groups.len() - 1
+            let (d, y) = (detail.map_or("", |d| d.value(i)), year.value(i));
+            let g = match groups.get(next) {
+                Some((gd, gy)) if *gy == y && gd == d => next,
+                _ => {
+                    let key = (d.to_string(), y);
+                    match index.get(&key) {
+                        Some(&g) => g,
+                        None => {
+                            index.insert(key.clone(), groups.len());
+                            groups.push(key);
+                            groups.len() - 1
+                        }
+                    }
                 }
             };
             row_group.push(g);
+            next = if g + 1 < groups.len() { g + 1 } else { 0 };
         }
         Ok(())
     })?;
