@@ -157,7 +157,10 @@ pub fn write(out: &Path, parts: &[PathBuf], meta: &FileMeta) -> Result<PathBuf> 
         for i in 0..b.num_rows() {
             let (d, y) = (detail.map_or("", |d| d.value(i)), year.value(i));
             let g = match groups.get(next) {
-                Some((gd, gy)) if *gy == y && gd == d => next,
+                // Lengths first: a table without details compares no text.
+                Some((gd, gy)) if *gy == y && gd.len() == d.len() && (d.is_empty() || gd == d) => {
+                    next
+                }
                 _ => {
                     let key = (d.to_string(), y);
                     match index.get(&key) {
