@@ -8,6 +8,7 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
+mod damage_path_alloc;
 mod dynamics_alloc;
 mod rainflow_alloc;
 

@@ -1,0 +1,60 @@
+//! "Hot loops allocate nothing": a realisation's damage path of the measured-spectrum study
+//! (`cumulative_damage` over truck passages, the spectrum searches hinted year to year, issue
+//! #20) and a detail's state of a year (`Aged::state`) make no heap allocation.
+
+use crate::allocations;
+use stormlife::fatigue::corrosion::{CategoryMigration, Penetration};
+use stormlife::fatigue::sn::SnCurve;
+use stormlife::fatigue::spectrum::{ScaledDamage, Spectrum};
+use stormlife::lifecycle::loads::TruckTraffic;
+use stormlife::lifecycle::path::cumulative_damage;
+use stormlife::lifecycle::{Ageing, TruckSpectra, YearState};
+
+#[test]
+fn a_damage_path_allocates_nothing() {
+    let spectrum =
+        Spectrum::from_pairs((1..120).map(|i| (0.8 * f64::from(i), 50.0 / f64::from(i))));
+    let curve = SnCurve::parse("aashto:C'/slope5").unwrap();
+    let spectra = TruckSpectra {
+        per_stage: vec![vec![ScaledDamage::new(&spectrum, &curve)]],
+        shares: vec![1.0],
+    };
+    let ageing = Ageing {
+        section: None,
+        migration: CategoryMigration::none(curve),
+        strength: None,
+        reference_y: 30.0,
+    };
+    let penetration = Penetration {
+        a_um: 40.0,
+        b: 0.56,
+        coating_life_y: 0.0,
+    };
+    let states: Vec<YearState> = (1..=100)
+        .map(|y| ageing.of(&penetration).state(y))
+        .collect();
+    // A stress factor growing year by year, as corrosion's does.
+    let states: Vec<YearState> = states
+        .iter()
+        .zip(1..)
+        .map(|(s, y)| YearState {
+            amplification: 1.0 + 0.004 * f64::from(y),
+            ..*s
+        })
+        .collect();
+    let passages = vec![2.5e5; 100];
+    let load = TruckTraffic {
+        spectra: &spectra,
+        passages: &passages,
+    };
+    let mut out = vec![0.0; 100];
+    let before = allocations();
+    for e in [0.8, 1.0, 1.3] {
+        cumulative_damage(&states, &load, e, &mut out);
+    }
+    let aged = ageing.of(&penetration);
+    let late: f64 = (101..=500).map(|y| aged.state(y).amplification).sum();
+    let during = allocations() - before;
+    assert_eq!(during, 0);
+    assert!(out[99] > out[0] && out[0] > 0.0 && late > 0.0, "{out:?}");
+}
