@@ -7,7 +7,8 @@
 #   scripts/bench_vs_c866a39.sh [REALISATIONS] [THREADS]
 # REALISATIONS defaults to 1000 (about 10 min per engine on 2 cores), THREADS to all cores.
 # BENCH_JOBS (default 1) sets cargo's -j; BENCH_DIR (default $CARGO_TARGET_DIR/bench-c866a39 or
-# target/bench-c866a39) holds the old engine's worktree and target dir, kept for the next run.
+# target/bench-c866a39) holds the old engine's worktree and target dir, kept for the next run;
+# BENCH_BUILD=0 runs the binaries already built there without calling cargo.
 # The two runs are taken one after the other (old first), so a machine whose load changes
 # between them biases the ratio: run it on a quiet machine and look at both times.
 set -euo pipefail
@@ -22,13 +23,15 @@ target=${CARGO_TARGET_DIR:-$repo/target}
 base=${BENCH_DIR:-$target/bench-$old}
 mkdir -p "$base"
 
-cargo build --release --quiet -j "$jobs"
 new_bin=$target/release/stormlife
-if [ ! -d "$base/src" ]; then
-  git worktree add --detach "$base/src" "$old" >/dev/null
-fi
-(cd "$base/src" && CARGO_TARGET_DIR="$base/target" cargo build --release --quiet -j "$jobs")
 old_bin=$base/target/release/stormlife
+if [ "${BENCH_BUILD:-1}" != 0 ]; then
+  cargo build --release --quiet -j "$jobs"
+  if [ ! -d "$base/src" ]; then
+    git worktree add --detach "$base/src" "$old" >/dev/null
+  fi
+  (cd "$base/src" && CARGO_TARGET_DIR="$base/target" cargo build --release --quiet -j "$jobs")
+fi
 
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
