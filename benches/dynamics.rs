@@ -8,7 +8,9 @@
 //! * `hurricane_8h_wind_only_40_modes`: an 8-hour passage with Ū(t) rising to 40 m/s and back,
 //!   modal wind forces given on a 0.25 s grid, 40 modes, exact-recurrence solver at 20, 8 and
 //!   4 steps per period of the highest mode (4 is the default, with the sinks refining sampled
-//!   peaks; 15, 6 and 3 sub-steps per 0.25 s, 1.73 M, 0.69 M and 0.35 M steps).
+//!   peaks; 15, 6 and 3 sub-steps per 0.25 s, 1.73 M, 0.69 M and 0.35 M steps);
+//!   `default_spectrum_sink`: the solver's default step (3 per period) streaming into the life
+//!   cycle's rainflow sink (`SpectrumSink`, 3 details), the storms' time loop as run.
 //!
 //! * `hurricane_8h_modal_synthesis_40_modes`: issue #5's case, an 8-hour hurricane passage with
 //!   the bridge closed (wind only), 40 modes, synthesis included. The deck is the synthetic
@@ -41,7 +43,7 @@ use stormlife::dynamics::{
     ModalPassage, ModalWind, PassageOptions, RoadTrack, SolverOptions, StressSink, VehicleRun,
     WindInput, solve_modal_passage, solve_passage,
 };
-use stormlife::fatigue::sinks::MinerSums;
+use stormlife::fatigue::sinks::{MinerSums, SpectrumSink};
 use stormlife::fields::csd::SynthesisGrid;
 use stormlife::fields::hurricane::{Asymmetry, Inflow, PassageModel, Storm};
 use stormlife::fields::spectra::{SpectrumModel, Turbulence};
@@ -325,6 +327,22 @@ fn hurricane(c: &mut Criterion) {
             })
         });
     }
+    // The life cycle's sink: rainflow per detail into range bins (issue #20, the kernels the
+    // storms spend their time in: the time loop and the streaming rainflow count).
+    let options = PassageOptions::default();
+    let steps = (duration * 4.0 * 3.0) as u64;
+    on_cpu("hurricane_8h/default_spectrum_sink", 3, steps, || {
+        let mut sink = SpectrumSink::new(3);
+        solve_passage(&deck, &aero, &modal, 0.0, duration, options, &mut sink).unwrap();
+        sink.finish();
+    });
+    group.bench_function("default_spectrum_sink", |b| {
+        b.iter(|| {
+            let mut sink = SpectrumSink::new(3);
+            solve_passage(&deck, &aero, &modal, 0.0, duration, options, &mut sink).unwrap();
+            sink.finish()
+        })
+    });
     group.finish();
 }
 

@@ -166,3 +166,25 @@ fn traffic_only_and_road_classes() {
         "mean damage at 100 y, good / average / poor: {damage:?}"
     );
 }
+
+/// The frozen benchmark copy of the default study (issue #20, studies/bench/luling-v0.1.toml)
+/// stays valid, and it models what c866a39 modelled: without its removed
+/// `[[corrosion.migration]]` step, c866a39 applied no fatigue-strength loss, so today's
+/// default `fatigue_strength = "curve"` must leave both of its (welded) details unchanged.
+#[test]
+fn frozen_benchmark_study_is_valid_and_keeps_the_curves() {
+    let p = common::repo("studies/bench/luling-v0.1.toml");
+    let o = common::stormlife(&["check", p.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    let text = common::stdout(&o);
+    for d in [
+        "deck_bottom_flange_midspan",
+        "deck_top_edge_at_stay_anchorage",
+    ] {
+        assert!(
+            text.contains(&format!("{d}: unchanged (welded")),
+            "{d}: {text}"
+        );
+    }
+    assert!(text.contains("passages 8.0 h"), "{text}");
+}
