@@ -605,12 +605,6 @@ pub fn vertex(y0: f64, y1: f64, y2: f64) -> f64 {
 /// and counts equal those of `Counter::feed` on the whole refined sequence (their `start` and
 /// `end` indices count the samples fed). Measured data are counted with [`Counter`] as they are
 /// (the `rainflow` command).
-///
-/// The candidate samples are gathered [`RESPONSE_CHUNK`] at a time and fed as one chunk (the
-/// counter is a streaming one: the cycles, and their order, are those of feeding them one by
-/// one; a cycle reaches the sink when its chunk is fed, at the latest on
-/// [`Self::finish_and_reset`]). The test inside a rise or a fall is a branch-free select, as
-/// reversals of a response come at random every few samples.
 #[derive(Debug, Clone, Default)]
 pub struct ResponseCounter {
     counter: Counter,
@@ -618,13 +612,7 @@ pub struct ResponseCounter {
     y0: f64,
     y1: f64,
     held: u8,
-    /// Candidates not yet fed, `pending[..len]` (one slot of slack for the branch-free write).
-    pending: [f64; RESPONSE_CHUNK + 1],
-    len: usize,
 }
-
-/// Candidate samples a [`ResponseCounter`] gathers before feeding its counter.
-pub const RESPONSE_CHUNK: usize = 31;
 
 impl ResponseCounter {
     /// Feed the next sample of the response.
@@ -633,33 +621,28 @@ impl ResponseCounter {
         let (y0, y1) = (self.y0, self.y1);
         self.y0 = y1;
         self.y1 = y2;
-        if self.held < 2 {
-            // The first sample is the start, fed as it is (once the second has come).
-            if self.held == 1 {
-                self.pending[self.len] = y1;
-                self.len += 1;
+        let out = match self.held {
+            0 => {
+                self.held = 1;
+                return;
             }
-            self.held += 1;
-            return;
-        }
-        // Strictly inside a rise or a fall: never a reversal, not kept.
-        let inside = (y1 - y0) * (y2 - y1) > 0.0;
-        self.pending[self.len] = vertex(y0, y1, y2);
-        self.len += usize::from(!inside);
-        if self.len == RESPONSE_CHUNK {
-            self.counter.feed(&self.pending[..RESPONSE_CHUNK], sink);
-            self.len = 0;
-        }
+            // The first sample is the start, fed as it is.
+            1 => {
+                self.held = 2;
+                y1
+            }
+            // Strictly inside a rise or a fall: never a reversal.
+            _ if (y1 - y0) * (y2 - y1) > 0.0 => return,
+            _ => vertex(y0, y1, y2),
+        };
+        self.counter.feed(std::slice::from_ref(&out), sink);
     }
 
     /// Feed the held sample, close the residue (half cycles, ASTM E1049 §5.4.4) and reset.
     pub fn finish_and_reset(&mut self, sink: &mut impl CycleSink) -> Tally {
         if self.held > 0 {
-            self.pending[self.len] = self.y1;
-            self.len += 1;
+            self.counter.feed(std::slice::from_ref(&self.y1), sink);
         }
-        self.counter.feed(&self.pending[..self.len], sink);
-        self.len = 0;
         self.held = 0;
         self.counter.finish_and_reset(sink)
     }
