@@ -19,6 +19,8 @@ threads=${2:-$(nproc)}
 jobs=${BENCH_JOBS:-1}
 old=c866a39
 study=studies/bench/luling-v0.1.toml
+# Today's engine reads it through luling-v0.1-today.toml (no [wind] deck_points, issue #13).
+study_today=studies/bench/luling-v0.1-today.toml
 target=${CARGO_TARGET_DIR:-$repo/target}
 base=${BENCH_DIR:-$target/bench-$old}
 mkdir -p "$base"
@@ -35,8 +37,8 @@ fi
 
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
-run() { # label binary
-  local label=$1 bin=$2
+run() { # label binary description study
+  local label=$1 bin=$2 study=$4
   /usr/bin/time -f "%e %M" -o "$out/$label.time" \
     "$bin" run "$repo/$study" --realisations "$n" --threads "$threads" \
     --library-cache "$out/$label-cache" --out "$out/$label" >"$out/$label.txt" 2>"$out/$label.err" || {
@@ -48,8 +50,8 @@ run() { # label binary
   grep -E "mean damage at|P_f\(.*\) (conditional|indicator)" "$out/$label.txt" | sed 's/^/    /'
 }
 echo "study $study, cold library cache, $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg)"
-run old "$old_bin" "commit $old"
-run new "$new_bin" "commit $(git rev-parse --short HEAD)$(git diff --quiet HEAD -- src || echo '+changes')"
+run old "$old_bin" "commit $old" "$study"
+run new "$new_bin" "commit $(git rev-parse --short HEAD)$(git diff --quiet HEAD -- src || echo '+changes')" "$study_today"
 read -r t_old _ <"$out/old.time"
 read -r t_new _ <"$out/new.time"
 awk -v a="$t_old" -v b="$t_new" 'BEGIN { printf "ratio (c866a39 / today): %.2f\n", a / b }'

@@ -173,7 +173,12 @@ fn traffic_only_and_road_classes() {
 /// default `fatigue_strength = "curve"` must leave both of its (welded) details unchanged.
 #[test]
 fn frozen_benchmark_study_is_valid_and_keeps_the_curves() {
-    let p = common::repo("studies/bench/luling-v0.1.toml");
+    // Today's engine reads the frozen study through its `-today` variant (no deck_points).
+    let frozen = common::repo("studies/bench/luling-v0.1.toml");
+    let o = common::stormlife(&["check", frozen.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(common::stderr(&o).contains("wind.deck_points"));
+    let p = common::repo("studies/bench/luling-v0.1-today.toml");
     let o = common::stormlife(&["check", p.to_str().unwrap()]);
     assert!(o.status.success(), "{}", common::stderr(&o));
     let text = common::stdout(&o);
