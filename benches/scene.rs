@@ -68,7 +68,7 @@ fn scene(c: &mut Criterion) {
                 .unwrap()
         })
     });
-    let class = scene.vehicles.as_ref().unwrap().class("hs20").unwrap();
+    let class = scene.plan.vehicles.as_ref().unwrap().class("hs20").unwrap();
     let speed = 25.0;
     g.bench_function("hs20_crossing_wind_20mps", |b| {
         b.iter(|| {
@@ -82,7 +82,7 @@ fn scene(c: &mut Criterion) {
                     class.curves.as_ref(),
                     0,
                     speed,
-                    scene.approach_m / speed,
+                    scene.plan.approach_m / speed,
                 )
                 .unwrap();
             let (t0, t1) = scene.trip_span(&run);
@@ -171,7 +171,13 @@ fn scene(c: &mut Criterion) {
         let roads = scene40
             .sample_roads(Some((&synth40, &mut synth40.workspace())), &mut rrng)
             .unwrap();
-        let class = scene40.vehicles.as_ref().unwrap().class("hs20").unwrap();
+        let class = scene40
+            .plan
+            .vehicles
+            .as_ref()
+            .unwrap()
+            .class("hs20")
+            .unwrap();
         for wind_mps in [0.0, 20.0] {
             let run = scene40
                 .single_run(
@@ -179,7 +185,7 @@ fn scene(c: &mut Criterion) {
                     (wind_mps > 0.0).then_some(class.curves.as_ref()).flatten(),
                     0,
                     speed,
-                    scene40.approach_m / speed,
+                    scene40.plan.approach_m / speed,
                 )
                 .unwrap();
             let (t0, t1) = scene40.trip_span(&run);

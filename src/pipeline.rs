@@ -172,6 +172,7 @@ impl PhysicsSetup {
         // Without [hurricanes] there are no storms, and the everyday traffic rules take the
         // METHOD.md §6 thresholds.
         let thresholds = scene
+            .plan
             .hurricanes
             .as_ref()
             .map_or_else(Default::default, |h| h.thresholds);
@@ -239,11 +240,12 @@ fn stability(plan: &Plan, scene: &crate::scene::Scene, layout: &library::Layout)
     use crate::aero::WindSide;
     let everyday_mps = layout.wind.centres_mps.iter().copied().fold(0.0, f64::max);
     let storm_mps = scene
+        .plan
         .hurricanes
         .as_ref()
         .map_or(0.0, |h| h.thresholds.close_mps);
     let needed_mps = everyday_mps.max(storm_mps);
-    if scene.aero.is_none() || needed_mps <= 0.0 {
+    if scene.plan.aero.is_none() || needed_mps <= 0.0 {
         return Ok(());
     }
     let why = if storm_mps >= everyday_mps {
@@ -423,7 +425,7 @@ fn physics_run(
     let start = std::time::Instant::now();
     let setup = PhysicsSetup::new(plan, physics)?;
     let scene = &setup.scene;
-    let hurricanes = scene.hurricanes.as_ref();
+    let hurricanes = scene.plan.hurricanes.as_ref();
     let thresholds = setup.thresholds;
     let lib = &physics.library;
     let layout = &setup.layout;
@@ -523,7 +525,12 @@ fn physics_run(
         hurricanes.map(|h| h.hazard.clone()),
         physics::StormRules {
             thresholds,
-            traffic: scene.vehicles.as_ref().map(|v| v.storm).unwrap_or_default(),
+            traffic: scene
+                .plan
+                .vehicles
+                .as_ref()
+                .map(|v| v.storm)
+                .unwrap_or_default(),
         },
         &simulator,
     )

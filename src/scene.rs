@@ -59,7 +59,6 @@ use crate::dynamics::{
     solve_passage,
 };
 use crate::error::{Error, Result};
-use crate::fatigue::sn::SnCurve;
 use crate::fields::FieldError;
 use crate::fields::csd::{
     CrossSpectralMatrix, SpectralFactor, SynthesisGrid, SynthesisWorkspace, Synthesizer,
@@ -72,17 +71,15 @@ use crate::fields::road::{
 use crate::fields::spectra::Component;
 use crate::fields::stationary::PointSpectra;
 use crate::sampler::hazard::StormEvent;
-use crate::sampler::traffic::TrafficVolume;
 use crate::structure::{DeckShape, ModalDeck, analyse};
 use crate::study::Ctx;
-use crate::study::aero::AeroSettings;
 use crate::study::fields::{
     HurricaneSettings, RoadSettings, Site, StormWindow, WindSettings, missing,
 };
 use crate::study::physics::{LocalDeckPlan, ScenePlan, resolve_scene};
 use crate::study::vehicles::{Lane, StormTraffic, VehicleClass, VehicleSettings};
 use crate::vehicles::storm_traffic::{StormTimeline, TrafficState};
-use crate::vehicles::{Arrival, ClassSpec, Direction, LaneSpec, Vehicle, Wander, sample_window};
+use crate::vehicles::{Arrival, ClassSpec, Direction, LaneSpec, Vehicle, sample_window};
 use rand::Rng;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -108,43 +105,25 @@ pub struct Scene {
     /// The study file and its text (for output metadata).
     pub path: PathBuf,
     pub text: String,
-    pub name: String,
-    pub seed: u64,
+    /// The resolved sections the scene was built from: site, fields, road, vehicles, traffic,
+    /// the S-N curve of `[detail]`, the wander and the data files read.
+    pub plan: ScenePlan,
     /// Modes at the deck nodes and stress modes of the `[bridge]` details.
     pub deck: ModalDeck,
-    pub aero: Option<AeroSettings>,
-    pub site: Option<Site>,
-    pub wind: Option<WindSettings>,
-    pub hurricanes: Option<HurricaneSettings>,
-    /// `[road]` as resolved; `None` when the study has none ([`Scene::road_model`] then uses
-    /// METHOD.md §1's defaults).
-    pub road: Option<RoadSettings>,
-    pub vehicles: Option<VehicleSettings>,
-    pub traffic: Option<TrafficVolume>,
-    /// The S-N curve of `[detail]`, if the study has one.
-    pub curve: Option<SnCurve>,
-    /// Run-up and run-out of every vehicle (m).
-    pub approach_m: f64,
     /// Wall time of the modal analysis.
     pub modal_time: Duration,
     /// The class models (index = class), for [`crate::dynamics::window_vehicles`].
     models: Vec<Vehicle>,
     /// DeckAero per wind side (towards +y, towards −y), built on first use.
     deck_aero: [OnceLock<DeckAero>; 2],
-    /// The data files the scene read ([aero] derivatives, vehicle model files), with digests.
-    pub data_files: Vec<crate::study::check::DataFile>,
-    /// The local deck details (issue #18), resolved and checked; `None` without them.
-    local_plan: Option<LocalDeckPlan>,
-    /// Their influence surfaces and what building them took, from the deck panel solved on
-    /// first use ([`Scene::local`]): a run that reads its everyday library from the cache never
-    /// needs them (storms are wind-only passages), and skips the panel's seconds and memory.
+    /// Their influence surfaces of the plan's local deck details (issue #18) and what building
+    /// them took, from the deck panel solved on first use ([`Scene::local`]): a run that reads
+    /// its everyday library from the cache never needs them (storms are wind-only passages),
+    /// and skips the panel's seconds and memory.
     local: OnceLock<(LocalStress, Option<LocalReport>)>,
     /// Serialises the first build (rayon workers of the library would otherwise each solve
     /// the panel at once).
     local_build: std::sync::Mutex<()>,
-    /// Transverse wander of every vehicle: `[vehicles] wander`, or by default EN 1991-2's
-    /// when the study has local deck details and none otherwise (METHOD.md §7).
-    pub wander: Wander,
 }
 
 static EMPTY_LOCAL: LocalStress = LocalStress {
@@ -173,7 +152,7 @@ pub struct LocalDetailReport {
 impl std::fmt::Debug for Scene {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Scene")
-            .field("name", &self.name)
+            .field("name", &self.plan.name)
             .field("modes", &self.deck.modes())
             .field("nodes", &self.deck.nodes())
             .field("details", &self.deck.detail_names)
@@ -647,29 +626,16 @@ impl Scene {
         Ok(Self {
             path: path.to_path_buf(),
             text,
-            name: plan.name.clone(),
-            seed: plan.seed,
             deck,
-            aero: plan.aero.clone(),
-            site: plan.site.clone(),
-            wind: plan.wind.clone(),
-            hurricanes: plan.hurricanes.clone(),
-            road: plan.road,
-            vehicles: plan.vehicles.clone(),
-            traffic: plan.traffic,
-            curve: plan.curve.clone(),
-            approach_m: plan.approach_m,
             modal_time,
             models,
             deck_aero: [OnceLock::new(), OnceLock::new()],
-            data_files: plan.data_files.clone(),
-            wander: plan.wander.clone(),
             local: match plan.local {
                 Some(_) => OnceLock::new(),
                 None => OnceLock::from((LocalStress::default(), None)),
             },
-            local_plan: plan.local.clone(),
             local_build: std::sync::Mutex::new(()),
+            plan: plan.clone(),
         })
     }
 
@@ -679,7 +645,7 @@ impl Scene {
 
     /// Whether the study has local deck details.
     pub fn has_local(&self) -> bool {
-        self.local_plan.is_some()
+        self.plan.local.is_some()
     }
 
     /// The local deck details' influence surfaces (empty without local details), the deck
@@ -693,7 +659,7 @@ impl Scene {
             .lock()
             .unwrap_or_else(std::sync::PoisonError::into_inner);
         if self.local.get().is_none()
-            && let Some(plan) = &self.local_plan
+            && let Some(plan) = &self.plan.local
         {
             let _ = self.local.set(build_local(plan)?);
         }
@@ -737,11 +703,12 @@ impl Scene {
                 p.free_dofs,
                 p.positions,
                 (p.mesh + p.assembly + p.factorisation + p.surfaces).as_secs_f64(),
-                self.local_plan
+                self.plan
+                    .local
                     .as_ref()
                     .map_or(0.0, |l| l.max_travel_per_step_m)
                     * 1e3,
-                self.wander.sd_m()
+                self.plan.wander.sd_m()
             );
             for l in &r.details {
                 let _ = writeln!(
@@ -759,7 +726,7 @@ impl Scene {
                 );
             }
         }
-        match &self.aero {
+        match &self.plan.aero {
             Some(a) => {
                 let c = &a.section;
                 let _ = writeln!(
@@ -780,14 +747,14 @@ impl Scene {
                 let _ = writeln!(s, "aero         none: no wind forces on the deck");
             }
         }
-        if let Some(site) = &self.site {
+        if let Some(site) = &self.plan.site {
             let _ = writeln!(
                 s,
                 "site         {}: latitude {}°, deck {} m above ground, bridge axis {}°, z0 {} m",
                 site.name, site.latitude_deg, site.deck_height_m, site.bridge_axis_deg, site.z0_m
             );
         }
-        match &self.wind {
+        match &self.plan.wind {
             Some(w) => {
                 let _ = writeln!(
                     s,
@@ -807,7 +774,7 @@ impl Scene {
                 let _ = writeln!(s, "wind         none: still air");
             }
         }
-        match &self.hurricanes {
+        match &self.plan.hurricanes {
             Some(h) => {
                 let z = &h.hazard;
                 let model = match &z.storms {
@@ -849,7 +816,7 @@ impl Scene {
                 let _ = writeln!(s, "hurricanes   none");
             }
         }
-        let road = self.road.unwrap_or_else(default_road);
+        let road = self.plan.road.unwrap_or_else(default_road);
         let _ = writeln!(
             s,
             "road         {}; profile step {} m{}{}{}",
@@ -858,7 +825,7 @@ impl Scene {
                 None => "roughness as given".to_string(),
             },
             road.dx_m,
-            if self.road.is_none() {
+            if self.plan.road.is_none() {
                 " (no [road]: METHOD.md §1 defaults)"
             } else {
                 ""
@@ -872,7 +839,7 @@ impl Scene {
                 ""
             }
         );
-        if let Some(v) = &self.vehicles {
+        if let Some(v) = &self.plan.vehicles {
             for lane in &v.lanes {
                 let _ = writeln!(
                     s,
@@ -922,7 +889,11 @@ impl Scene {
         if let Some(a) = cell.get() {
             return Ok(a);
         }
-        let settings = self.aero.as_ref().ok_or_else(|| self.missing("aero"))?;
+        let settings = self
+            .plan
+            .aero
+            .as_ref()
+            .ok_or_else(|| self.missing("aero"))?;
         let built = DeckAero::new(
             &self.deck,
             settings.section,
@@ -941,7 +912,7 @@ impl Scene {
     /// The road model of `class`: the study's `[road]` settings (or METHOD.md §1's defaults)
     /// with the class's φ(n0) in the study's convention.
     pub fn road_model(&self, class: RoadClass) -> RoadSettings {
-        let base = self.road.unwrap_or_else(default_road);
+        let base = self.plan.road.unwrap_or_else(default_road);
         let r = base.roughness;
         let convention = if (r.n0_cycle_per_m - CAI_N0).abs() < 1e-12 {
             RoadConvention::Cai
@@ -956,7 +927,7 @@ impl Scene {
 
     /// The study's road class (`None`: the study has no `[road]`).
     pub fn road_class(&self) -> Option<RoadClass> {
-        let r = self.road?.roughness;
+        let r = self.plan.road?.roughness;
         let table: [f64; 5] = if (r.n0_cycle_per_m - CAI_N0).abs() < 1e-12 {
             [2e-6, 8e-6, 32e-6, 128e-6, 512e-6]
         } else {
@@ -977,8 +948,8 @@ impl Scene {
 
     /// Grid of the road profiles: from −approach to L + approach.
     pub fn road_grid(&self, dx_m: f64) -> (f64, usize) {
-        let length = self.deck.length_m() + 2.0 * self.approach_m;
-        (-self.approach_m, (length / dx_m).ceil() as usize + 1)
+        let length = self.deck.length_m() + 2.0 * self.plan.approach_m;
+        (-self.plan.approach_m, (length / dx_m).ceil() as usize + 1)
     }
 
     /// The road generator of `class` on the grid of [`Scene::road_grid`] (FFT plan and
@@ -1007,12 +978,12 @@ impl Scene {
 
     /// Number of lanes (1 without `[vehicles]`: a single lane on the deck axis).
     pub fn lanes(&self) -> usize {
-        self.vehicles.as_ref().map_or(1, |v| v.lanes.len())
+        self.plan.vehicles.as_ref().map_or(1, |v| v.lanes.len())
     }
 
     /// The lane `k` (a forward lane on the deck axis without `[vehicles]`).
     pub fn lane(&self, k: usize) -> Option<Lane> {
-        match &self.vehicles {
+        match &self.plan.vehicles {
             Some(v) => v.lanes.get(k).cloned(),
             None if k == 0 => Some(Lane {
                 name: "deck axis".into(),
@@ -1035,7 +1006,7 @@ impl Scene {
         let Some((synth, ws)) = synth else {
             return Ok(vec![RoadTrack::flat(); 2 * lanes]);
         };
-        let (x0, samples) = (-self.approach_m, synth.samples);
+        let (x0, samples) = (-self.plan.approach_m, synth.samples);
         let mut profile = crate::fields::road::RoadProfile::new(synth.dx_m, samples);
         let mut out = Vec::with_capacity(2 * lanes);
         for _ in 0..lanes {
@@ -1059,7 +1030,7 @@ impl Scene {
     // --------------------------------------------------------------------------- wind ----
 
     fn wind_settings(&self) -> Result<(&Site, &WindSettings)> {
-        match (&self.site, &self.wind) {
+        match (&self.plan.site, &self.plan.wind) {
             (Some(s), Some(w)) => Ok((s, w)),
             (None, _) => Err(self.missing("site")),
             (_, None) => Err(self.missing("wind")),
@@ -1077,6 +1048,7 @@ impl Scene {
     ) -> Result<StationaryField> {
         let (_, w) = self.wind_settings()?;
         let admittance = self
+            .plan
             .aero
             .as_ref()
             .map_or(Admittance::QuasiSteady, |a| a.admittance);
@@ -1111,7 +1083,8 @@ impl Scene {
     // ---------------------------------------------------------------------- hurricanes ----
 
     fn hurricane_settings(&self) -> Result<&HurricaneSettings> {
-        self.hurricanes
+        self.plan
+            .hurricanes
             .as_ref()
             .ok_or_else(|| self.missing("hurricanes"))
     }
@@ -1265,14 +1238,15 @@ impl Scene {
     // ------------------------------------------------------------------------ traffic ----
 
     fn vehicle_settings(&self) -> Result<&VehicleSettings> {
-        self.vehicles
+        self.plan
+            .vehicles
             .as_ref()
             .ok_or_else(|| self.missing("vehicles"))
     }
 
     /// The classes of `[vehicles]` (empty without the section).
     pub fn classes(&self) -> &[VehicleClass] {
-        self.vehicles.as_ref().map_or(&[], |v| &v.classes)
+        self.plan.vehicles.as_ref().map_or(&[], |v| &v.classes)
     }
 
     /// Everyday volume per direction (vehicles per hour) from `[traffic]` at opening (its
@@ -1280,7 +1254,7 @@ impl Scene {
     /// flagged `truck`, ADTT / truck share / 24 h; or `adt_per_day` (all vehicles, both
     /// directions), ADT / 2 / 24 h. `None` without a `[traffic]` section.
     pub fn volume_from_study(&self) -> Result<Option<f64>> {
-        let Some(t) = &self.traffic else {
+        let Some(t) = &self.plan.traffic else {
             return Ok(None);
         };
         if !t.trucks_only {
@@ -1334,7 +1308,7 @@ impl Scene {
                 },
                 min_headway_s: v.min_headway_s,
                 classes: classes.clone(),
-                wander: self.wander.clone(),
+                wander: self.plan.wander.clone(),
             })
             .collect())
     }
@@ -1431,7 +1405,7 @@ impl Scene {
                     speed_mps: a.speed_mps,
                     direction: lane.direction,
                     lane_y_m: lane.y_m + a.wander_m,
-                    approach_m: self.approach_m,
+                    approach_m: self.plan.approach_m,
                     left_track: 2 * a.lane,
                     right_track: 2 * a.lane + 1,
                 }
@@ -1463,7 +1437,7 @@ impl Scene {
             speed_mps,
             direction: l.direction,
             lane_y_m: l.y_m,
-            approach_m: self.approach_m,
+            approach_m: self.plan.approach_m,
             left_track: 2 * lane,
             right_track: 2 * lane + 1,
         })
@@ -1500,7 +1474,7 @@ impl Scene {
             None => None,
         };
         let options = SolverOptions {
-            max_travel_per_step_m: self.local_plan.as_ref().map(|l| l.max_travel_per_step_m),
+            max_travel_per_step_m: self.plan.local.as_ref().map(|l| l.max_travel_per_step_m),
             ..options
         };
         let mut solver =
@@ -1529,7 +1503,7 @@ impl Scene {
         }
         let o = SolverOptions::default();
         let dt = choose_dt(&top, None, o.steps_per_period, o.min_steps_per_period)?;
-        let Some(local) = &self.local_plan else {
+        let Some(local) = &self.plan.local else {
             return Ok(dt);
         };
         // Local deck details: at most their travel per step at the 1 − 10⁻⁶ quantile of the
@@ -1563,6 +1537,7 @@ impl Scene {
     ) -> Result<HurricaneReport> {
         let aero = self.deck_aero(wind.side)?;
         let window_s = self
+            .plan
             .vehicles
             .as_ref()
             .map_or(StormTraffic::default().window_s, |v| v.storm.window_s);

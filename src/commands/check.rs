@@ -97,7 +97,13 @@ fn hand_check(plan: &Plan, scene: &stormlife::scene::Scene) -> Result<String> {
     let adtt = if plan.traffic.trucks_only {
         per_day
     } else {
-        per_day * scene.vehicles.as_ref().map_or(0.0, |v| v.truck_share()) / 2.0
+        per_day
+            * scene
+                .plan
+                .vehicles
+                .as_ref()
+                .map_or(0.0, |v| v.truck_share())
+            / 2.0
     };
     let checks = hand_checks(scene, &details, Some(adtt))?;
     Ok(describe(&checks, scene))
@@ -107,7 +113,7 @@ fn hand_check(plan: &Plan, scene: &stormlife::scene::Scene) -> Result<String> {
 /// stability check a run makes before its first wind solve), or the speed it is stable to.
 fn print_stability(scene: &stormlife::scene::Scene) -> Result<()> {
     use stormlife::aero::WindSide;
-    if scene.aero.is_none() {
+    if scene.plan.aero.is_none() {
         return Ok(());
     }
     for (side, name) in [

@@ -550,7 +550,7 @@ fn road_class(scene: &Scene, flag: Option<&str>) -> Result<Option<RoadClass>> {
     if name == "smooth" {
         return Ok(None);
     }
-    let convention = match scene.road {
+    let convention = match scene.plan.road {
         Some(r) if (r.roughness.n0_cycle_per_m - CAI_N0).abs() > 1e-12 => RoadConvention::Iso8608,
         _ => RoadConvention::Cai,
     };
@@ -781,7 +781,7 @@ pub fn execute(args: Args, global: Global) -> Result<()> {
     }
     let started = Instant::now();
     let scene = Scene::load_with(&path, args.seed, &global.sets)?;
-    let curve = match (&args.curve, &scene.curve) {
+    let curve = match (&args.curve, &scene.plan.curve) {
         (Some(spec), _) => SnCurve::parse(spec).map_err(|e| usage(format!("--curve: {e}")))?,
         (None, Some(c)) => c.clone(),
         (None, None) => SnCurve::parse("aashto:C").map_err(|e| usage(e.to_string()))?,
@@ -807,7 +807,7 @@ pub fn execute(args: Args, global: Global) -> Result<()> {
     if !global.quiet {
         println!(
             "bridge: {} ({} modes, {:.3}–{:.3} Hz, {} deck nodes over {:.1} m, {} details); modal analysis {:.2} s",
-            scene.name,
+            scene.plan.name,
             scene.deck.modes(),
             scene.deck.omega_rad_s[0] / std::f64::consts::TAU,
             scene.deck.omega_rad_s.iter().copied().fold(0.0, f64::max) / std::f64::consts::TAU,
@@ -817,7 +817,7 @@ pub fn execute(args: Args, global: Global) -> Result<()> {
             scene.modal_time.as_secs_f64()
         );
     }
-    let seed = scene.seed;
+    let seed = scene.plan.seed;
     let mut meta = FileMeta::default()
         .with("seed", seed.to_string())
         .with("study", scene.text.clone())
@@ -865,7 +865,7 @@ pub fn execute(args: Args, global: Global) -> Result<()> {
             let curves = args
                 .vehicle
                 .as_deref()
-                .and_then(|n| scene.vehicles.as_ref()?.class(n))
+                .and_then(|n| scene.plan.vehicles.as_ref()?.class(n))
                 .and_then(|c| c.curves.as_ref())
                 .filter(|_| wind_on);
             let speed = *speed;
@@ -874,7 +874,7 @@ pub fn execute(args: Args, global: Global) -> Result<()> {
                 curves,
                 args.lane,
                 speed,
-                scene.approach_m / speed,
+                scene.plan.approach_m / speed,
             )?]
         }
         None => {
@@ -1051,7 +1051,7 @@ fn sample_roads(
     scene: &Scene,
     synth: Option<&stormlife::fields::road::RoadSynthesizer>,
 ) -> Result<Vec<stormlife::dynamics::RoadTrack>> {
-    let mut rng = stream(scene.seed, 0, Purpose::Road, 0);
+    let mut rng = stream(scene.plan.seed, 0, Purpose::Road, 0);
     match synth {
         Some(s) => scene.sample_roads(Some((s, &mut s.workspace())), &mut rng),
         None => scene.sample_roads(None, &mut rng),
@@ -1105,7 +1105,7 @@ fn summary_json(names: &[String], rows: &[DetailSummary], r: &SolveReport) -> St
 /// The one vehicle of `--vehicle`: a class's model or a built-in, scaled to
 /// `--gross-weight-kn`; checks `--speed-mps` (defaulting to the class's mean).
 fn single_vehicle(scene: &Scene, name: &str, args: &Args) -> Result<(Vehicle, f64)> {
-    let class = scene.vehicles.as_ref().and_then(|v| v.class(name));
+    let class = scene.plan.vehicles.as_ref().and_then(|v| v.class(name));
     let vehicle = match class {
         Some(c) => c.vehicle.clone(),
         None => Builtin::from_name(name)
@@ -1185,7 +1185,7 @@ fn hurricane(
         }
     };
     let vph = volume(scene, args.vehicles_per_hour)?;
-    let seed = scene.seed;
+    let seed = scene.plan.seed;
     let event = scene.sample_storm(&mut stream(seed, 0, Purpose::HurricaneHazard, 0))?;
     let passage = scene.passage(&event.storm, duration_s)?;
     let timeline = scene.storm_timeline(&passage)?;
@@ -1229,10 +1229,12 @@ fn hurricane(
         println!(
             "traffic: {vph:.0} vehicles/h per direction (evacuation ×{}, after ×{}); {} vehicles let on; road {}",
             scene
+                .plan
                 .vehicles
                 .as_ref()
                 .map_or(1.0, |v| v.storm.evacuation_factor),
             scene
+                .plan
                 .vehicles
                 .as_ref()
                 .map_or(1.0, |v| v.storm.after_factor),

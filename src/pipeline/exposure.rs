@@ -90,7 +90,7 @@ pub fn wind_bins(
     edges_mps: &[f64],
     thresholds: TrafficThresholds,
 ) -> Result<WindBins> {
-    let climate = scene.wind.as_ref().and_then(|w| w.climate.as_ref());
+    let climate = scene.plan.wind.as_ref().and_then(|w| w.climate.as_ref());
     let Some(climate) = climate else {
         if !edges_mps.is_empty() {
             return Err(Error::Usage(
@@ -109,7 +109,11 @@ pub fn wind_bins(
             "the everyday wind climate [wind.everyday] needs [library] wind_bin_edges_mps (the bins its crossings are simulated in)".into(),
         ));
     }
-    let site = scene.site.as_ref().ok_or_else(|| scene.missing("site"))?;
+    let site = scene
+        .plan
+        .site
+        .as_ref()
+        .ok_or_else(|| scene.missing("site"))?;
     let bins = edges_mps.len() - 1;
     let states = [
         (0.0, thresholds.restrict_mps),
@@ -163,12 +167,12 @@ pub fn wind_bins(
 /// Road levels and the level of each year (module doc).
 pub fn road_levels(scene: &Scene, service_life_y: u32) -> (Vec<RoadLevel>, Vec<usize>) {
     let class = scene.road_class();
-    let base = scene.road.map_or(8e-6, |r| r.roughness.phi_n0_m3);
+    let base = scene.plan.road.map_or(8e-6, |r| r.roughness.phi_n0_m3);
     let label = class.map_or_else(
         || format!("phi_n0 {base:.3e}"),
         |c| format!("{c:?}").to_lowercase(),
     );
-    let Some(p) = scene.road.and_then(|r| r.deterioration) else {
+    let Some(p) = scene.plan.road.and_then(|r| r.deterioration) else {
         return (
             vec![RoadLevel {
                 label,

@@ -69,6 +69,7 @@ pub fn hand_checks(
 ) -> crate::Result<Vec<HandCheck>> {
     let truck = Builtin::Hs20.build()?;
     let lanes = scene
+        .plan
         .vehicles
         .as_ref()
         .map(|v| v.lanes.clone())
@@ -147,6 +148,7 @@ pub fn describe(checks: &[HandCheck], scene: &Scene) -> String {
         return s;
     }
     let lanes = scene
+        .plan
         .vehicles
         .as_ref()
         .map(|v| v.lanes.clone())

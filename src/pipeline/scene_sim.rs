@@ -87,7 +87,8 @@ impl<'s> SceneSimulator<'s> {
             .iter()
             .map(|c| c.vehicle.wheelbase_m())
             .fold(0.0, f64::max);
-        let trip_s = (scene.deck.length_m() + longest_wheelbase + 2.0 * scene.approach_m) / slowest;
+        let trip_s =
+            (scene.deck.length_m() + longest_wheelbase + 2.0 * scene.plan.approach_m) / slowest;
         let record_s = trip_s.max(wind_record_s);
         let fields = layout
             .wind
@@ -175,6 +176,7 @@ impl<'s> SceneSimulator<'s> {
         let scene = self.scene;
         let aero = scene.deck_aero(side)?;
         let admittance = scene
+            .plan
             .aero
             .as_ref()
             .map_or(Admittance::QuasiSteady, |a| a.admittance);
@@ -191,8 +193,13 @@ impl<'s> SceneSimulator<'s> {
             return Ok(Some(f));
         }
         let (wind, h) = (
-            scene.wind.as_ref().ok_or_else(|| scene.missing("wind"))?,
             scene
+                .plan
+                .wind
+                .as_ref()
+                .ok_or_else(|| scene.missing("wind"))?,
+            scene
+                .plan
                 .hurricanes
                 .as_ref()
                 .ok_or_else(|| scene.missing("hurricanes"))?,
@@ -250,7 +257,7 @@ impl<'s> SceneSimulator<'s> {
 /// The road generator of a library road level: the study's `[road]` model (METHOD.md §1's
 /// defaults without one) with φ(n0) of the level.
 fn road_synthesizer(scene: &Scene, level: &RoadLevel) -> Result<RoadSynthesizer> {
-    let mut model = match scene.road {
+    let mut model = match scene.plan.road {
         Some(r) => r,
         None => scene.road_model(crate::fields::road::RoadClass::Good),
     };
@@ -289,12 +296,12 @@ impl Simulator for SceneSimulator<'_> {
             class.curves.as_ref(),
             cell.lane,
             speed,
-            scene.approach_m / speed,
+            scene.plan.approach_m / speed,
         )?;
         let (t0, t1) = scene.trip_span(&run);
         let Some(field) = &self.fields[cell.wind_bin] else {
             // Still air: the bridge without the vehicle does not move.
-            run.lane_y_m += scene.wander.sample(rng);
+            run.lane_y_m += scene.plan.wander.sample(rng);
             let (with_vehicle, steps) = self.solve_record(&[run], &roads, None, t0, t1 - t0)?;
             return Ok(CrossingSample {
                 with_vehicle,
@@ -307,7 +314,7 @@ impl Simulator for SceneSimulator<'_> {
         let mut ws = field.workspace();
         field.sample_into(t0, rng, &mut ws, &mut record)?;
         // Wander last, so a study without it keeps its draws.
-        run.lane_y_m += scene.wander.sample(rng);
+        run.lane_y_m += scene.plan.wander.sample(rng);
         let (with_vehicle, steps_a) =
             self.solve_record(&[run], &roads, Some(&record), t0, t1 - t0)?;
         let (wind_alone, steps_b) = self.solve_record(&[], &roads, Some(&record), t0, t1 - t0)?;
@@ -349,6 +356,7 @@ impl StormSolver for SceneSimulator<'_> {
         let Some(passage) = scene.storm_passage(&event.storm)? else {
             // Below the window threshold throughout: every hour is an everyday hour.
             let h = scene
+                .plan
                 .hurricanes
                 .as_ref()
                 .ok_or_else(|| scene.missing("hurricanes"))?;

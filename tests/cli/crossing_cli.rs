@@ -85,14 +85,14 @@ fn library_crossing(
     seed: u64,
 ) -> (SolveReport, Vec<Vec<Cycle>>) {
     let scene = Scene::load(&repo(study), Some(seed)).unwrap();
-    let c = scene.vehicles.as_ref().unwrap().class(class).unwrap();
+    let c = scene.plan.vehicles.as_ref().unwrap().class(class).unwrap();
     let curves = if wind_mps > 0.0 {
         c.curves.as_ref()
     } else {
         None
     };
     let run = scene
-        .single_run(&c.vehicle, curves, 0, speed, scene.approach_m / speed)
+        .single_run(&c.vehicle, curves, 0, speed, scene.plan.approach_m / speed)
         .unwrap();
     let (t0, t1) = scene.trip_span(&run);
     assert_eq!(t0, 0.0);
@@ -238,6 +238,7 @@ fn girder_crossing_summary_matches_library() {
     let trip_end_s = {
         let scene = Scene::load(&repo("studies/girder.toml"), Some(7)).unwrap();
         let hs20 = &scene
+            .plan
             .vehicles
             .as_ref()
             .unwrap()
@@ -245,7 +246,7 @@ fn girder_crossing_summary_matches_library() {
             .unwrap()
             .vehicle;
         let run = scene
-            .single_run(hs20, None, 0, 20.0, scene.approach_m / 20.0)
+            .single_run(hs20, None, 0, 20.0, scene.plan.approach_m / 20.0)
             .unwrap();
         scene.trip_span(&run).1
     };

@@ -65,9 +65,9 @@ fn road_variance_matches_class_integral() {
             .unwrap();
         assert_eq!(tracks.len(), 2 * scene.lanes());
         for t in tracks.iter().step_by(2) {
-            assert_eq!(t.x0_m, -scene.approach_m);
+            assert_eq!(t.x0_m, -scene.plan.approach_m);
             let end = t.x0_m + t.dx_m * (t.elevation_m.len() - 1) as f64;
-            assert!(end >= scene.deck.length_m() + scene.approach_m);
+            assert!(end >= scene.deck.length_m() + scene.plan.approach_m);
             let m = t.elevation_m.iter().map(|r| r * r).sum::<f64>() / t.elevation_m.len() as f64;
             ms.push(m);
         }
@@ -100,7 +100,7 @@ fn wind_at_deck_nodes_has_target_variance() {
     let field = scene
         .stationary_field(u, 60.0, WindSide::TowardPositiveY)
         .unwrap();
-    let w = scene.wind.as_ref().unwrap();
+    let w = scene.plan.wind.as_ref().unwrap();
     let grid = *field.grid();
     assert!(grid.duration_s() >= w.everyday_duration_s);
     let nodes = scene.deck.nodes();
@@ -149,7 +149,7 @@ fn wind_at_deck_nodes_has_target_variance() {
 #[test]
 fn lanes_and_classes_as_in_the_study() {
     let scene = luling();
-    let v = scene.vehicles.as_ref().unwrap();
+    let v = scene.plan.vehicles.as_ref().unwrap();
     let y: Vec<f64> = v.lanes.iter().map(|l| l.y_m).collect();
     assert_eq!(y, vec![-5.4, -1.8, 1.8, 5.4]);
     assert_eq!(v.lanes[0].direction, Direction::Forward);

@@ -72,7 +72,7 @@ fn luling() -> Scene {
 
 /// The storm forcing as the life cycle builds it (`SceneSimulator`).
 fn forcing(scene: &Scene, passage: &Passage, side: WindSide) -> HurricaneForcing {
-    let wind = scene.wind.as_ref().unwrap();
+    let wind = scene.plan.wind.as_ref().unwrap();
     let grid = SynthesisGrid::new(passage.dt_s, passage.len(), wind.cutoff_hz, None).unwrap();
     let mut settings = ForcingSettings::new(grid);
     settings.nodes_per_decade = wind.nodes_per_decade;
@@ -89,7 +89,7 @@ fn forcing(scene: &Scene, passage: &Passage, side: WindSide) -> HurricaneForcing
 #[test]
 fn luling_passage_damage_converged_at_default_step() {
     let scene = luling();
-    let axis = scene.site.as_ref().unwrap().bridge_axis_deg;
+    let axis = scene.plan.site.as_ref().unwrap().bridge_axis_deg;
     let details = scene.deck.details();
     let rib_to_deck = scene
         .deck
@@ -165,7 +165,7 @@ fn wind_windows_follow_the_side_and_match_the_fixed_side() {
     let sets: Vec<stormlife::study::set::Assignment> =
         vec!["hurricanes.window=\"wind\"".parse().unwrap()];
     let scene = Scene::load_with(std::path::Path::new("studies/luling.toml"), None, &sets).unwrap();
-    let axis = scene.site.as_ref().unwrap().bridge_axis_deg;
+    let axis = scene.plan.site.as_ref().unwrap().bridge_axis_deg;
     let details = scene.deck.details();
     let (mut compared, mut reversing, mut none) = (0, 0, 0);
     for s in 0..300u64 {
