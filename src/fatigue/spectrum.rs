@@ -93,36 +93,14 @@ impl Spectrum {
 
 /// [`Spectrum`] prepared for fast exact evaluation of D(k) under one curve.
 #[derive(Debug, Clone)]
-pub struct ScaledDamage {
-    ranges_mpa: Vec<f64>,
-    segments: Vec<(f64, f64, f64, f64, Vec<f64>)>, // (lower, upper, slope, constant, prefix sums)
-}
+pub struct ScaledDamage(ScaledDamages);
 
 impl ScaledDamage {
     pub fn new(spectrum: &Spectrum, curve: &SnCurve) -> Self {
-        let segments = curve
-            .segments()
-            .iter()
-            .map(|s| {
-                let mut prefix = Vec::with_capacity(spectrum.bins() + 1);
-                let mut acc = 0.0;
-                prefix.push(0.0);
-                for (r, n) in spectrum.pairs() {
-                    acc += n * r.powf(s.slope);
-                    prefix.push(acc);
-                }
-                (s.lower_mpa, s.upper_mpa, s.slope, s.constant, prefix)
-            })
-            .collect();
-        Self {
-            ranges_mpa: spectrum.ranges_mpa.clone(),
-            segments,
-        }
+        Self(ScaledDamages::new(spectrum, std::slice::from_ref(curve)))
     }
 
-    /// Miner damage when every range is multiplied by `k > 0`. A boundary at 0 holds no
-    /// positive range below it and one at infinity every range, so neither is searched (the
-    /// same indices as the search, found without it).
+    /// Miner damage when every range is multiplied by `k > 0`.
     pub fn damage(&self, k: f64) -> f64 {
         self.damage_hinted(k, &mut Hint::default())
     }
@@ -133,37 +111,178 @@ impl ScaledDamage {
     /// one or two comparisons instead of a binary search (issue #20). The indices, and so the
     /// damage, are those of the plain search for any hint, to the bit.
     pub fn damage_hinted(&self, k: f64, hint: &mut Hint) -> f64 {
-        let r = &self.ranges_mpa;
-        let mut d = 0.0;
-        for (s, (lower, upper, slope, constant, prefix)) in self.segments.iter().enumerate() {
-            let mut below = |b: f64, slot: usize| {
-                if b <= 0.0 {
-                    0
-                } else if b == f64::INFINITY {
-                    r.len()
-                } else {
-                    let found = below_from(r, k, b, hint.get(slot));
-                    hint.set(slot, found);
-                    found
-                }
-            };
-            let lo = below(*lower, 2 * s);
-            let hi = below(*upper, 2 * s + 1);
-            if hi > lo {
-                d += k.powf(*slope) * (prefix[hi] - prefix[lo]) / constant;
-            }
-        }
-        d
+        let mut d = [0.0];
+        self.0.damage_hinted(k, hint, &mut d);
+        d[0]
     }
 }
 
-/// Segment bounds kept by [`ScaledDamage::damage_hinted`]: the start of the next search (any
-/// value is correct, a near one fast). Curves have at most two segments; bounds of further
-/// segments are searched without a hint.
+/// One [`Spectrum`] judged under several S-N curves at once (e.g. one detail under every tail
+/// rule, issue #20): D_c(k) = Σ_s k^{m_s} (P_{m_s}[hi_s] − P_{m_s}[lo_s]) / C_s for each curve
+/// c, with the ranges sorted and prefix sums P_m[i] = Σ_{b<i} n_b S_b^m per distinct slope m,
+/// and [lo_s, hi_s) the bins with lower_s ≤ k S_b < upper_s. Each distinct segment bound is
+/// searched once and each distinct slope's k^m formed once per evaluation, whatever the number
+/// of curves; every curve's damage is the same terms summed in the same order as it alone
+/// would give, to the bit.
+#[derive(Debug, Clone)]
+pub struct ScaledDamages {
+    ranges_mpa: Vec<f64>,
+    /// The distinct finite positive segment bounds of all curves (MPa), searched per evaluation.
+    bounds: Vec<f64>,
+    /// The distinct slopes and their prefix sums.
+    slopes: Vec<(f64, Vec<f64>)>,
+    /// Per curve, its segments from the highest stress down.
+    curves: Vec<Vec<Term>>,
+}
+
+/// A segment of one curve: its bounds, its slope (an index into `slopes`) and 1/C of its
+/// N = C·S^−m (a product in the hot loop, not a quotient).
+#[derive(Debug, Clone, Copy)]
+struct Term {
+    lower: Bound,
+    upper: Bound,
+    slope: usize,
+    inverse_constant: f64,
+}
+
+/// A segment bound: 0 holds no positive range below it and infinity every range, so neither is
+/// searched (the same indices as a search, found without it); the others index `bounds`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Bound {
+    Zero,
+    Infinity,
+    At(usize),
+}
+
+impl ScaledDamages {
+    pub fn new(spectrum: &Spectrum, curves: &[SnCurve]) -> Self {
+        let mut bounds: Vec<f64> = Vec::new();
+        let mut slopes: Vec<(f64, Vec<f64>)> = Vec::new();
+        let mut bound = |b: f64| {
+            if b <= 0.0 {
+                Bound::Zero
+            } else if b == f64::INFINITY {
+                Bound::Infinity
+            } else {
+                let at = bounds.iter().position(|&x| x == b).unwrap_or_else(|| {
+                    bounds.push(b);
+                    bounds.len() - 1
+                });
+                Bound::At(at)
+            }
+        };
+        let curves = curves
+            .iter()
+            .map(|curve| {
+                curve
+                    .segments()
+                    .iter()
+                    .map(|s| {
+                        let slope = slopes
+                            .iter()
+                            .position(|(m, _)| *m == s.slope)
+                            .unwrap_or_else(|| {
+                                slopes.push((s.slope, prefix_sums(spectrum, s.slope)));
+                                slopes.len() - 1
+                            });
+                        Term {
+                            lower: bound(s.lower_mpa),
+                            upper: bound(s.upper_mpa),
+                            slope,
+                            inverse_constant: 1.0 / s.constant,
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        Self {
+            ranges_mpa: spectrum.ranges_mpa.clone(),
+            bounds,
+            slopes,
+            curves,
+        }
+    }
+
+    /// The number of curves.
+    pub fn curves(&self) -> usize {
+        self.curves.len()
+    }
+
+    /// The Miner damage of every curve when every range is multiplied by `k > 0`, into `out`
+    /// (one value per curve, in the order given to [`Self::new`]). Each bound is searched from
+    /// where `hint` says the previous evaluation found it (the plain search's index for any
+    /// hint; bounds past the hint's slots are searched without one), and each slope's power is
+    /// formed once ([`power`]).
+    pub fn damage_hinted(&self, k: f64, hint: &mut Hint, out: &mut [f64]) {
+        self.damage_of(k, hint, 0, out);
+    }
+
+    /// The damage of curve `curve` alone ([`Self::damage_hinted`]'s value for it, to the bit).
+    pub fn damage_one(&self, k: f64, hint: &mut Hint, curve: usize) -> f64 {
+        let mut d = [0.0];
+        self.damage_of(k, hint, curve, &mut d);
+        d[0]
+    }
+
+    /// The damages of curves `first..first + out.len()` into `out`.
+    fn damage_of(&self, k: f64, hint: &mut Hint, first: usize, out: &mut [f64]) {
+        let r = &self.ranges_mpa;
+        let mut found = [0usize; Hint::SLOTS];
+        for (slot, &b) in self.bounds.iter().enumerate().take(Hint::SLOTS) {
+            found[slot] = below_from(r, k, b, hint.get(slot));
+            hint.set(slot, found[slot]);
+        }
+        let index = |b: Bound| match b {
+            Bound::Zero => 0,
+            Bound::Infinity => r.len(),
+            Bound::At(i) if i < Hint::SLOTS => found[i],
+            Bound::At(i) => r.partition_point(|&s| k * s < self.bounds[i]),
+        };
+        let mut powers = [0.0; Hint::SLOTS];
+        for ((m, _), slot) in self.slopes.iter().zip(powers.iter_mut()) {
+            *slot = power(k, *m);
+        }
+        for (terms, slot) in self.curves.iter().skip(first).zip(out.iter_mut()) {
+            let mut d = 0.0;
+            for t in terms {
+                let (lo, hi) = (index(t.lower), index(t.upper));
+                if hi > lo {
+                    let k_m = powers
+                        .get(t.slope)
+                        .copied()
+                        .unwrap_or_else(|| power(k, self.slopes[t.slope].0));
+                    let prefix = &self.slopes[t.slope].1;
+                    d += k_m * (prefix[hi] - prefix[lo]) * t.inverse_constant;
+                }
+            }
+            *slot = d;
+        }
+    }
+}
+
+/// P_m[i] = Σ_{b<i} n_b S_b^m, i = 0..=bins.
+fn prefix_sums(spectrum: &Spectrum, m: f64) -> Vec<f64> {
+    let mut prefix = Vec::with_capacity(spectrum.bins() + 1);
+    let mut acc = 0.0;
+    prefix.push(0.0);
+    for (r, n) in spectrum.pairs() {
+        acc += n * r.powf(m);
+        prefix.push(acc);
+    }
+    prefix
+}
+
+/// Segment bounds kept by [`ScaledDamages::damage_hinted`]: the start of the next search (any
+/// value is correct, a near one fast), one slot per distinct bound; bounds past the slots are
+/// searched without a hint.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct Hint([usize; 4]);
+pub struct Hint([usize; Hint::SLOTS]);
 
 impl Hint {
+    /// Distinct bounds (and slopes) kept without a fresh search: a curve family under every
+    /// tail rule has two (knee and cut-off) and two slopes.
+    pub const SLOTS: usize = 4;
+
     fn get(&self, slot: usize) -> usize {
         self.0.get(slot).copied().unwrap_or(0)
     }
@@ -175,9 +294,24 @@ impl Hint {
     }
 }
 
+/// k^m, by multiplication for the S-N slopes 3 and 5 (every curve of [`SnCurve`] has them:
+/// two or three roundings, a relative error below 4e-16, against `powf`'s cost of a
+/// logarithm and an exponential; issue #20), by `powf` for any other slope.
+fn power(k: f64, m: f64) -> f64 {
+    if m == 3.0 {
+        k * k * k
+    } else if m == 5.0 {
+        let k2 = k * k;
+        k2 * k2 * k
+    } else {
+        k.powf(m)
+    }
+}
+
 /// The number of ranges with `k·S < b` (`ranges` ascending): `ranges.partition_point(|S| k·S
 /// < b)` exactly, looked for first next to `hint` (two comparisons when the answer is within
 /// one of it), then by bisection of the side it lies on.
+#[inline(always)]
 fn below_from(ranges: &[f64], k: f64, b: f64, hint: usize) -> usize {
     let n = ranges.len();
     let h = hint.min(n);
@@ -249,6 +383,57 @@ mod tests {
                     d.damage_hinted(k, &mut hint).to_bits(),
                     d.damage(k).to_bits()
                 );
+            }
+        }
+    }
+
+    /// One spectrum judged under several curves at once gives each curve's damage alone to
+    /// the bit (the same terms in the same order), along a path of stress factors with hints,
+    /// for a curve family under every tail rule and for curves of different categories (more
+    /// bounds than the hint has slots: those are searched without one).
+    #[test]
+    fn several_curves_at_once_equal_each_alone() {
+        let spectrum =
+            Spectrum::from_pairs((1..150).map(|i| (0.9 * f64::from(i), 3.0 / f64::from(i))));
+        let families = [
+            vec!["aashto:C'/continue", "aashto:C'/slope5", "aashto:C'/cutoff"],
+            vec!["en:71/continue", "en:71/slope5", "en:71/cutoff"],
+            vec!["en:71", "en:36/cutoff", "aashto:E", "aashto:B/slope5"],
+        ];
+        for names in families {
+            let curves: Vec<SnCurve> = names.iter().map(|c| SnCurve::parse(c).unwrap()).collect();
+            let together = ScaledDamages::new(&spectrum, &curves);
+            let alone: Vec<ScaledDamage> = curves
+                .iter()
+                .map(|c| ScaledDamage::new(&spectrum, c))
+                .collect();
+            let mut hint = Hint::default();
+            let mut out = vec![0.0; curves.len()];
+            for i in 0..300 {
+                let k = 0.4 + 0.01 * f64::from(i % 200) + if i > 250 { 0.8 } else { 0.0 };
+                together.damage_hinted(k, &mut hint, &mut out);
+                for (c, (d, a)) in out.iter().zip(&alone).enumerate() {
+                    assert_eq!(
+                        d.to_bits(),
+                        a.damage(k).to_bits(),
+                        "{} at k = {k}",
+                        names[c]
+                    );
+                    let one = together.damage_one(k, &mut Hint::default(), c);
+                    assert_eq!(one.to_bits(), d.to_bits());
+                }
+            }
+        }
+    }
+
+    /// k³ and k⁵ by multiplication agree with `powf` to 4e-16 relative.
+    #[test]
+    fn integer_slope_powers_agree_with_powf() {
+        for i in 0..2000 {
+            let k = 0.05 + 0.0017 * f64::from(i);
+            for m in [3.0, 5.0, 4.2] {
+                let p = power(k, m);
+                assert!((p - k.powf(m)).abs() <= 4e-16 * k.powf(m), "{k}^{m}");
             }
         }
     }

@@ -1,13 +1,13 @@
-//! "Hot loops allocate nothing": a realisation's damage path of the measured-spectrum study
-//! (`cumulative_damage` over truck passages, the spectrum searches hinted year to year, issue
-//! #20) and a detail's state of a year (`Aged::state`) make no heap allocation.
+//! "Hot loops allocate nothing": a realisation's damage paths of the measured-spectrum study
+//! (`TruckSpectra::paths` over truck passages at several stress factors under every tail rule,
+//! the spectrum searches hinted year to year, issue #20) and a detail's state of a year
+//! (`Aged::state`) make no heap allocation.
 
 use crate::allocations;
 use stormlife::fatigue::corrosion::{CategoryMigration, Penetration};
 use stormlife::fatigue::sn::SnCurve;
-use stormlife::fatigue::spectrum::{ScaledDamage, Spectrum};
-use stormlife::lifecycle::loads::TruckTraffic;
-use stormlife::lifecycle::path::cumulative_damage;
+use stormlife::fatigue::sn::TailRule;
+use stormlife::fatigue::spectrum::{Hint, ScaledDamages, Spectrum};
 use stormlife::lifecycle::{Ageing, TruckSpectra, YearState};
 
 #[test]
@@ -15,9 +15,9 @@ fn a_damage_path_allocates_nothing() {
     let spectrum =
         Spectrum::from_pairs((1..120).map(|i| (0.8 * f64::from(i), 50.0 / f64::from(i))));
     let curve = SnCurve::parse("aashto:C'/slope5").unwrap();
+    let curves: Vec<SnCurve> = TailRule::ALL.iter().map(|&t| curve.with_tail(t)).collect();
     let spectra = TruckSpectra {
-        per_stage: vec![vec![ScaledDamage::new(&spectrum, &curve)]],
-        shares: vec![1.0],
+        per_stage: vec![ScaledDamages::new(&spectrum, &curves)],
     };
     let ageing = Ageing {
         section: None,
@@ -43,18 +43,16 @@ fn a_damage_path_allocates_nothing() {
         })
         .collect();
     let passages = vec![2.5e5; 100];
-    let load = TruckTraffic {
-        spectra: &spectra,
-        passages: &passages,
-    };
-    let mut out = vec![0.0; 100];
+    let factors = [0.8, 1.0, 1.3];
+    let mut hints = [Hint::default(); 3];
+    let mut out = vec![0.0; 100 * 3 * 3];
     let before = allocations();
-    for e in [0.8, 1.0, 1.3] {
-        cumulative_damage(&states, &load, e, &mut out);
-    }
+    spectra.paths(&states, &passages, &factors, &mut hints, &mut out);
     let aged = ageing.of(&penetration);
     let late: f64 = (101..=500).map(|y| aged.state(y).amplification).sum();
     let during = allocations() - before;
     assert_eq!(during, 0);
-    assert!(out[99] > out[0] && out[0] > 0.0 && late > 0.0, "{out:?}");
+    // Factor 1.3 under `continue` (the last year's row, its third factor's first curve).
+    let last = &out[99 * 9..];
+    assert!(last[6] > out[6] && out[6] > 0.0 && late > 0.0, "{out:?}");
 }

@@ -13,9 +13,8 @@
 
 use stormlife::fatigue::corrosion::{CategoryMigration, Penetration, StrengthCurve};
 use stormlife::fatigue::sn::SnCurve;
-use stormlife::fatigue::spectrum::{ScaledDamage, Spectrum};
-use stormlife::lifecycle::loads::{TruckSpectra, TruckTraffic};
-use stormlife::lifecycle::path::cumulative_damage;
+use stormlife::fatigue::spectrum::{Hint, ScaledDamage, ScaledDamages, Spectrum};
+use stormlife::lifecycle::loads::TruckSpectra;
 use stormlife::lifecycle::{Ageing, YearState};
 
 /// Damage per cycle under the curve lowered by γ, built segment by segment: bounds γ·lower,
@@ -101,17 +100,12 @@ fn ageing_year_damage_is_the_lowered_curves_damage() {
     ageing.states(&penetration, years, &mut states);
     let spectrum = Spectrum::from_pairs(PAIRS);
     let spectra = TruckSpectra {
-        per_stage: vec![vec![ScaledDamage::new(&spectrum, &curve)]],
-        shares: vec![1.0],
+        per_stage: vec![ScaledDamages::new(&spectrum, std::slice::from_ref(&curve))],
     };
     let passages: Vec<f64> = (0..years).map(|y| 1000.0 + 10.0 * f64::from(y)).collect();
-    let load = TruckTraffic {
-        spectra: &spectra,
-        passages: &passages,
-    };
     let e = 1.1;
     let mut path = vec![0.0; years as usize];
-    cumulative_damage(&states, &load, e, &mut path);
+    spectra.paths(&states, &passages, &[e], &mut [Hint::default()], &mut path);
     let mut before = 0.0;
     for (i, (state, d)) in states.iter().zip(&path).enumerate() {
         let gamma = strength.factor(penetration.depth_um(i as f64 + 0.5));

@@ -5,11 +5,9 @@ use super::runner::{RealisationModel, StopRule, Table, TailSums};
 use super::tables::{self, ANNUAL_FILE, REALISATIONS_FILE};
 use crate::fatigue::corrosion::{CategoryMigration, Penetration};
 use crate::fatigue::sn::{SnCurve, TailRule};
-use crate::fatigue::spectrum::{Hint, ScaledDamage, Spectrum};
-use crate::lifecycle::path::{Life, cumulative_damage, life_to_horizon};
-use crate::lifecycle::{
-    Ageing, ConditionalModel, EstimatorSums, TruckSpectra, YearState, loads::TruckTraffic,
-};
+use crate::fatigue::spectrum::{Hint, ScaledDamages, Spectrum};
+use crate::lifecycle::path::{Life, life_to_horizon};
+use crate::lifecycle::{Ageing, ConditionalModel, EstimatorSums, TruckSpectra, YearState};
 use crate::random::{Purpose, Seeds};
 use crate::sampler::resistance::Resistance;
 use crate::sampler::traffic::TrafficDraw;
@@ -18,83 +16,115 @@ use crate::study::lifecycle::MeasuredSpectra;
 use arrow_array::RecordBatch;
 use arrow_schema::ArrowError;
 
-/// The damage functions and conditional estimator of the detail under one S-N tail rule.
+/// The detail under every S-N tail rule at once ([`TailRule::ALL`]): the damage functions of
+/// each stage under the three curves, each rule's conditional estimator, and the stress factors
+/// at which nominal paths are needed — the realisation's own e first, then the union of the
+/// rules' conditional factors (issue #20: one pass over the years judges all three rules, each
+/// bound searched and each power formed once).
 struct Judged {
     spectra: TruckSpectra,
-    conditional: ConditionalModel,
+    /// Per rule, its conditional estimator and the indices of its factors in `factors` (≥ 1).
+    rules: Vec<(ConditionalModel, Vec<usize>)>,
+    /// The conditional factors (`factors[0]`, the realisation's own e, is set per realisation).
     factors: Vec<f64>,
 }
 
+/// A realisation's nominal paths under every rule ([`TruckSpectra::paths`]' layout).
+struct Paths {
+    values: Vec<f64>,
+    factors: usize,
+    rules: usize,
+}
+
+impl Paths {
+    /// D_nom at the end of year `y` (0-based) at factor `j` under rule `rule`.
+    fn at(&self, y: usize, j: usize, rule: usize) -> f64 {
+        self.values[(y * self.factors + j) * self.rules + rule]
+    }
+}
+
 impl Judged {
-    /// Every stage of `migration` judged under its own curve, with the conditional estimator's
-    /// closed form when every stage is the same single slope (METHOD.md §8).
-    fn new(plan: &Plan, measured: &MeasuredSpectra, migration: &CategoryMigration) -> Self {
-        let stages: Vec<_> = (0..migration.stages())
-            .map(|s| migration.curve(s).clone())
-            .collect();
+    /// Every stage of each rule's migration judged under its own curve, with each rule's
+    /// conditional estimator in closed form when every stage is the same single slope
+    /// (METHOD.md §8). `migration_of(rule)`: the migration under that tail rule.
+    fn new(
+        plan: &Plan,
+        measured: &MeasuredSpectra,
+        migration_of: impl Fn(TailRule) -> CategoryMigration,
+    ) -> Self {
+        let migrations: Vec<CategoryMigration> =
+            TailRule::ALL.iter().map(|&t| migration_of(t)).collect();
         // One passage of the mix: the share-weighted union of the class spectra. Damage is
         // linear in the counts, so Σ_c share_c D_c(k) = D_mix(k) for any curve and stress
         // factor (the same terms summed in another order: equal to round-off), judged once per
         // year instead of once per class (issue #20: 1.6× faster on the measured study).
         let mix = Spectrum::weighted_union(measured.classes.iter().map(|c| (c.share, &c.spectrum)));
-        let per_stage = stages
-            .iter()
-            .map(|curve| vec![ScaledDamage::new(&mix, curve)])
+        let stages = migrations[0].stages();
+        let per_stage = (0..stages)
+            .map(|s| {
+                let curves: Vec<SnCurve> = migrations.iter().map(|m| m.curve(s).clone()).collect();
+                ScaledDamages::new(&mix, &curves)
+            })
             .collect();
-        let spectra = TruckSpectra {
-            per_stage,
-            shares: vec![1.0],
-        };
-        let slopes: Vec<Option<f64>> = stages.iter().map(|c| c.single_slope()).collect();
-        let single_slope = match slopes.first() {
-            Some(Some(m)) if slopes.iter().all(|s| *s == Some(*m)) => Some(*m),
-            _ => None,
-        };
-        let conditional = ConditionalModel::new(plan.resistance, single_slope);
-        let factors = conditional.stress_factors();
+        let mut factors = vec![1.0];
+        let rules = migrations
+            .iter()
+            .map(|migration| {
+                let slopes: Vec<Option<f64>> = (0..migration.stages())
+                    .map(|s| migration.curve(s).single_slope())
+                    .collect();
+                let single_slope = match slopes.first() {
+                    Some(Some(m)) if slopes.iter().all(|s| *s == Some(*m)) => Some(*m),
+                    _ => None,
+                };
+                let conditional = ConditionalModel::new(plan.resistance, single_slope);
+                let at = conditional
+                    .stress_factors()
+                    .into_iter()
+                    .map(|e| {
+                        let found = factors[1..].iter().position(|&f| f == e);
+                        found.map_or_else(
+                            || {
+                                factors.push(e);
+                                factors.len() - 1
+                            },
+                            |i| i + 1,
+                        )
+                    })
+                    .collect();
+                (conditional, at)
+            })
+            .collect();
         Self {
-            spectra,
-            conditional,
+            spectra: TruckSpectra { per_stage },
+            rules,
             factors,
         }
     }
 
-    /// Nominal damage D_nom(y; e) of the realisation's own path (into `nominal_damage`; its
-    /// true damage is that over ε_A) and its conditional pᵢ(y), for every year or, with
-    /// `horizon_only`, the last year alone.
-    fn paths(
-        &self,
-        states: &[YearState],
-        passages: &[f64],
-        resistance: &Resistance,
-        nominal_damage: &mut [f64],
-        horizon_only: bool,
-    ) -> Vec<f64> {
-        let years = states.len();
-        let load = TruckTraffic {
-            spectra: &self.spectra,
-            passages,
-        };
-        cumulative_damage(states, &load, resistance.stress_error, nominal_damage);
-        // Nominal paths at the conditional estimator's stress factors.
-        let mut nominal = vec![0.0; years * self.factors.len()];
-        for (j, &e) in self.factors.iter().enumerate() {
-            cumulative_damage(states, &load, e, &mut nominal[j * years..(j + 1) * years]);
+    /// The nominal paths D_nom(y; e) of every factor under every rule, for the realisation's
+    /// own stress-model error `e` (factor 0) and the conditional factors.
+    fn paths(&self, states: &[YearState], passages: &[f64], e: f64) -> Paths {
+        let mut factors = self.factors.clone();
+        factors[0] = e;
+        let rules = self.spectra.curves();
+        let mut hints = vec![Hint::default(); factors.len()];
+        let mut values = vec![0.0; states.len() * factors.len() * rules];
+        self.spectra
+            .paths(states, passages, &factors, &mut hints, &mut values);
+        Paths {
+            values,
+            factors: factors.len(),
+            rules,
         }
-        let mut at_year = vec![0.0; self.factors.len()];
-        let first = if horizon_only {
-            years.saturating_sub(1)
-        } else {
-            0
-        };
-        (first..years)
-            .map(|y| {
-                for (j, slot) in at_year.iter_mut().enumerate() {
-                    *slot = nominal[j * years + y];
-                }
-                self.conditional.probability(&at_year)
-            })
-            .collect()
+    }
+
+    /// The conditional pᵢ(y) of rule `rule` at the end of year `y` (0-based).
+    fn probability(&self, paths: &Paths, y: usize, rule: usize, at_year: &mut Vec<f64>) -> f64 {
+        let (conditional, at) = &self.rules[rule];
+        at_year.clear();
+        at_year.extend(at.iter().map(|&j| paths.at(y, j, rule)));
+        conditional.probability(at_year)
     }
 }
 
@@ -102,11 +132,11 @@ impl Judged {
 pub(in crate::pipeline) struct MeasuredModel<'a> {
     plan: &'a Plan,
     seeds: Seeds,
-    /// The detail under the run's own tail rule.
-    own: Judged,
-    /// The detail under each rule of [`TailRule::ALL`] but its own (None at its own place),
-    /// for the sensitivity table: the same cycles judged differently.
-    others: Vec<Option<Judged>>,
+    /// The detail under every rule of [`TailRule::ALL`]: the run's own rule, and the others
+    /// for the sensitivity table (the same cycles judged differently).
+    judged: Judged,
+    /// The run's own rule's index in [`TailRule::ALL`].
+    own_rule: usize,
     ageing: Ageing,
     stage_labels: Vec<String>,
 }
@@ -136,14 +166,11 @@ impl<'a> MeasuredModel<'a> {
             None => CategoryMigration::none(base.clone()),
         };
         let migration = migration_of(&base);
-        let own = Judged::new(plan, measured, &migration);
-        let others = TailRule::ALL
+        let judged = Judged::new(plan, measured, |t| migration_of(&base.with_tail(t)));
+        let own_rule = TailRule::ALL
             .iter()
-            .map(|&t| {
-                (t != base.tail())
-                    .then(|| Judged::new(plan, measured, &migration_of(&base.with_tail(t))))
-            })
-            .collect();
+            .position(|&t| t == base.tail())
+            .unwrap_or(0);
         let ageing = Ageing {
             section: plan.corrosion.as_ref().and_then(|c| c.section.clone()),
             migration,
@@ -160,8 +187,8 @@ impl<'a> MeasuredModel<'a> {
             plan,
             stage_labels,
             seeds: Seeds::new(plan.seed),
-            own,
-            others,
+            judged,
+            own_rule,
             ageing,
         }
     }
@@ -194,11 +221,17 @@ impl<'a> MeasuredModel<'a> {
         self.plan
             .traffic
             .passages_to_horizon(&traffic, self.plan.service_life_y, &mut passages);
-        // The realisation's own path, with its stress-model error and S-N factor.
-        let mut damage = vec![0.0; years];
-        let conditional = self
-            .own
-            .paths(&states, &passages, &resistance, &mut damage, false);
+        // The nominal paths under every rule: the realisation's own (its stress-model error
+        // and S-N factor, its own rule) and the conditional estimator's.
+        let paths = self
+            .judged
+            .paths(&states, &passages, resistance.stress_error);
+        let own = self.own_rule;
+        let mut damage: Vec<f64> = (0..years).map(|y| paths.at(y, 0, own)).collect();
+        let mut at_year = Vec::new();
+        let conditional: Vec<f64> = (0..years)
+            .map(|y| self.judged.probability(&paths, y, own, &mut at_year))
+            .collect();
         // Past the service life the realisation's traffic carries on (growth and cap as the
         // study says) with the detail corroding on.
         let r = &resistance;
@@ -216,32 +249,25 @@ impl<'a> MeasuredModel<'a> {
                         .traffic
                         .passages_in_year(&traffic, self.plan.service_life_y, y);
                 passages
-                    * self.own.spectra.per_passage(
+                    * self.judged.spectra.per_passage(
                         r.stress_error * s.amplification,
                         s.stage,
+                        own,
                         &mut hint,
                     )
             },
         );
         // True damage D(y) = D_nom(y; e)/ε_A.
         damage.iter_mut().for_each(|d| *d /= r.sn_factor);
-        let mut scratch = vec![0.0; service];
-        let tails = self
-            .others
-            .iter()
-            .map(|other| match other {
-                None => (damage[service - 1], conditional[service - 1]),
-                Some(j) => {
-                    let p = j.paths(
-                        &states[..service],
-                        &passages,
-                        &resistance,
-                        &mut scratch,
-                        true,
-                    );
+        let last = service - 1;
+        let tails = (0..TailRule::ALL.len())
+            .map(|rule| {
+                if rule == own {
+                    (damage[last], conditional[last])
+                } else {
                     (
-                        scratch[service - 1] / resistance.sn_factor,
-                        p.last().copied().unwrap_or(0.0),
+                        paths.at(last, 0, rule) / r.sn_factor,
+                        self.judged.probability(&paths, last, rule, &mut at_year),
                     )
                 }
             })
