@@ -229,8 +229,27 @@ pub fn execute(args: Args, global: Global) -> Result<()> {
         }
         return Ok(());
     };
+    // A replay is one recorded history, not a hazard: its return periods are those of the
+    // same passages resampled (hurdat2_site), said so.
+    let resampled;
+    let hazard = match &h.hazard.storms {
+        StormModel::Hurdat2Replay { site, .. } => {
+            if !global.quiet {
+                println!(
+                    "model hurdat2_replay replays one recorded history; the return-period table is that of the same {} passages resampled (hurdat2_site)",
+                    site.storms.len()
+                );
+            }
+            resampled = stormlife::sampler::hazard::HazardModel {
+                storms: StormModel::Hurdat2Site(std::sync::Arc::clone(site)),
+                ..h.hazard.clone()
+            };
+            &resampled
+        }
+        _ => &h.hazard,
+    };
     let table = ReturnPeriodRun {
-        hazard: &h.hazard,
+        hazard,
         settings: &h,
         seed,
         years: args.years,
@@ -242,7 +261,9 @@ pub fn execute(args: Args, global: Global) -> Result<()> {
     let elapsed = started.elapsed().as_secs_f64();
     // The record's points: each historical hurricane with its recorded parameters.
     let record_model = match &h.hazard.storms {
-        StormModel::Hurdat2Site(m) => Some(m.as_ref().clone()),
+        StormModel::Hurdat2Site(m) | StormModel::Hurdat2Replay { site: m, .. } => {
+            Some(m.as_ref().clone())
+        }
         StormModel::NoaaRates => SiteStormModel::from_passages(
             &hurricanes,
             &h.hazard.passage,
@@ -429,10 +450,7 @@ fn write_return_periods(
             source,
         })
     })?;
-    let model = match h.hazard.storms {
-        StormModel::NoaaRates => "noaa_rates",
-        StormModel::Hurdat2Site(_) => "hurdat2_site",
-    };
+    let model = h.hazard.storms.name();
     write_batch(
         &out,
         &batch,
@@ -506,10 +524,7 @@ fn write_return_periods(
 }
 
 fn print_table(sorted: &[f64], h: &HurricaneSettings, years: u64, elapsed_s: f64) {
-    let model = match h.hazard.storms {
-        StormModel::NoaaRates => "noaa_rates",
-        StormModel::Hurdat2Site(_) => "hurdat2_site",
-    };
+    let model = h.hazard.storms.name();
     let stormy = sorted.iter().filter(|v| **v > 0.0).count();
     println!(
         "return periods: model {model}, {:.4} storms/y, {years} simulated years ({stormy} with a storm) in {elapsed_s:.2} s",

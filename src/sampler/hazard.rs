@@ -104,6 +104,35 @@ pub enum StormModel {
     NoaaRates,
     /// Kernel-smoothed resampling of the record's passages ([`super::hurdat2_site`]).
     Hurdat2Site(Arc<SiteStormModel>),
+    /// Historical replay (issue #17): every recorded hurricane passage of the seasons
+    /// `seasons` = (first, last) once, in the service year of its season's place (season
+    /// first + y is service year y; the study resolver makes the seasons as many as the service
+    /// life's years), each with its recorded parameters at closest approach
+    /// ([`SiteStormModel::historical`]) on a straight track through it. The same history in
+    /// every realisation: the storms draw nothing.
+    Hurdat2Replay {
+        site: Arc<SiteStormModel>,
+        seasons: (i32, i32),
+    },
+}
+
+impl StormModel {
+    /// The name a study writes (`[hurricanes] model`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::NoaaRates => "noaa_rates",
+            Self::Hurdat2Site(_) => "hurdat2_site",
+            Self::Hurdat2Replay { .. } => "hurdat2_replay",
+        }
+    }
+
+    /// The record's passages behind the model (`None`: `noaa_rates`).
+    pub fn site(&self) -> Option<&SiteStormModel> {
+        match self {
+            Self::NoaaRates => None,
+            Self::Hurdat2Site(site) | Self::Hurdat2Replay { site, .. } => Some(site),
+        }
+    }
 }
 
 /// The hazard model of a site.
@@ -215,6 +244,12 @@ impl HazardModel {
             )?;
         }
         let mut storms = Vec::new();
+        if let StormModel::Hurdat2Replay { .. } = &self.storms {
+            for year in 0..service_life_y {
+                self.replay_year(year, |e| storms.push(e));
+            }
+            return Ok(storms);
+        }
         for year in 0..service_life_y {
             match &self.climate {
                 None => {
@@ -246,18 +281,49 @@ impl HazardModel {
     /// that year of [`HazardModel::sample`] on the same stream position. Calls `each` per storm;
     /// allocation-free (the return-period table's loop). The reference climate always (a
     /// return period is a stationary notion): a climate scenario is not applied here.
+    /// A replay gives its season's recorded storms and draws nothing.
     pub fn sample_year(&self, year: u32, rng: &mut impl Rng, mut each: impl FnMut(StormEvent)) {
+        if let StormModel::Hurdat2Replay { .. } = &self.storms {
+            return self.replay_year(year, each);
+        }
         let count = poisson(self.rate_per_year, rng);
         for _ in 0..count {
             each(self.draw_storm(year, 1.0, rng));
         }
     }
 
-    /// One storm with intensity factor `s` (7 draws, always in this order; module doc).
+    /// The recorded storms of service year `year` of a replay (season first + `year`),
+    /// in the record's order; none for another model.
+    fn replay_year(&self, year: u32, mut each: impl FnMut(StormEvent)) {
+        let StormModel::Hurdat2Replay { site, seasons } = &self.storms else {
+            return;
+        };
+        let season = i64::from(seasons.0) + i64::from(year);
+        if season > i64::from(seasons.1) {
+            return;
+        }
+        for (i, s) in site.storms.iter().enumerate() {
+            if i64::from(s.year) == season {
+                each(site.historical(i, year, &self.passage));
+            }
+        }
+    }
+
+    /// One storm with intensity factor `s` (7 draws, always in this order; module doc). A
+    /// replay's storm drawn alone (`wind --event hurricane`) is one of its recorded storms,
+    /// picked uniformly by the first draw, with its recorded parameters.
     fn draw_storm(&self, year: u32, s: f64, rng: &mut impl Rng) -> StormEvent {
         match &self.storms {
             StormModel::NoaaRates => self.draw_noaa(year, s, rng),
             StormModel::Hurdat2Site(site) => site.draw(year, s, &self.passage, rng),
+            StormModel::Hurdat2Replay { site, .. } => {
+                let u: f64 = rng.random();
+                for _ in 0..6 {
+                    let _: f64 = StandardNormal.sample(rng);
+                }
+                let n = site.storms.len();
+                site.historical(((u * n as f64) as usize).min(n - 1), year, &self.passage)
+            }
         }
     }
 

@@ -532,6 +532,62 @@ mod tests {
         assert!((rate - lambda).abs() < 5.0 * (lambda / y).sqrt(), "{rate}");
     }
 
+    // Reference: the record itself. A replay of the seasons 1926–2025 gives, in every
+    // realisation (any stream), the 26 hurricanes within 250 km of Luling that the independent
+    // count gives (`scripts/hurdat2_site_counts.py --first 1926 --last 2025 --radii 250`: 26
+    // hurricanes, 0.2600/y), each once, in the service year of its season, with the recorded
+    // parameters of `historical` (Katrina, AL122005, in year 2005 − 1926 = 79 with its
+    // Δp = 86.91 hPa); it draws nothing from the streams, and a season past the replay gives
+    // none.
+    #[test]
+    fn a_replay_plays_each_recorded_hurricane_once_in_its_season() {
+        let (mut hazard, passages) = luling_hazard();
+        let StormModel::Hurdat2Site(site) = hazard.storms.clone() else {
+            unreachable!()
+        };
+        hazard.storms = StormModel::Hurdat2Replay {
+            site: Arc::clone(&site),
+            seasons: (1926, 2025),
+        };
+        let expected = passages.iter().filter(|p| p.year >= 1926).count();
+        assert_eq!(expected, 26);
+        let rng = |seed: u64| stream(seed, 0, Purpose::HurricaneHazard, 0);
+        let (mut a, mut b) = (rng(1), rng(2));
+        let mut untouched = rng(3);
+        let first = hazard.sample(100, &mut a, &mut untouched).unwrap();
+        let second = hazard.sample(100, &mut b, &mut untouched).unwrap();
+        assert_eq!(first, second);
+        assert_eq!(first.len(), 26);
+        let mut fresh = rng(1);
+        assert_eq!(
+            a.random::<u64>(),
+            fresh.random::<u64>(),
+            "the replay drew from its stream"
+        );
+        for e in &first {
+            let i = site
+                .storms
+                .iter()
+                .enumerate()
+                .filter(|(_, s)| s.year == 1926 + e.year as i32)
+                .map(|(i, _)| i)
+                .find(|&i| site.historical(i, e.year, &hazard.passage) == *e);
+            assert!(i.is_some(), "{e:?} is not a recorded storm of its season");
+        }
+        let i = site
+            .storms
+            .iter()
+            .position(|s| s.storm_id == "AL122005")
+            .unwrap();
+        let katrina = site.historical(i, 79, &hazard.passage);
+        assert!(first.contains(&katrina));
+        assert!((katrina.storm.pressure_deficit_pa - 8691.0).abs() < 1.0);
+        // The years past the replay's seasons have none.
+        let mut none = 0;
+        hazard.sample_year(100, &mut rng(4), |_| none += 1);
+        assert_eq!(none, 0);
+    }
+
     // The kernel centres are the record: Katrina (AL122005, 74.2 km, site on the left) keeps its
     // recorded 926.09 hPa (Δp = 86.91 hPa) and 106.91 kt (as the site_hazard test, to 0.05 kt), and its Holland B reproduces the wind
     // (B = ρe[(V_g + Rf/2)² − (Rf/2)²]/Δp in the allowed range, so Δp is not re-derived).

@@ -128,6 +128,15 @@ impl Scene {
                         m.pressure_from_wind,
                         m.b_clamped
                     ),
+                    crate::sampler::hazard::StormModel::Hurdat2Replay {
+                        site,
+                        seasons: (first, last),
+                    } => format!(
+                        "historical replay of the seasons {first}–{last} (hurdat2_replay): {} HURDAT2 passages, each once with its recorded parameters at closest approach on a straight track through it ({} pressures from the wind, {} B clamped)",
+                        site.storms.len(),
+                        site.pressure_from_wind,
+                        site.b_clamped
+                    ),
                 };
                 let window = match h.window {
                     StormWindow::Fixed => {

@@ -1069,10 +1069,16 @@ pub fn resolve_hurricanes(
         .map(|km| crate::sampler::hazard::LandDecay {
             landfall_distance_m: 1e3 * km,
         });
-    if decay.is_some() && raw.model == "hurdat2_site" {
+    if decay.is_some() && raw.model != "noaa_rates" {
         return Err(c.at("landfall_distance_km").inconsistent(
             "decay over land applies to model = \"noaa_rates\" only: the record's winds at \
-             closest approach (hurdat2_site) already carry the storm's decay",
+             closest approach (hurdat2_site, hurdat2_replay) already carry the storm's decay",
+        ));
+    }
+    if raw.climate.is_some() && raw.model == "hurdat2_replay" {
+        return Err(c.at("climate").inconsistent(
+            "a historical replay (model = \"hurdat2_replay\") is the recorded climate: a climate \
+             trend applies to the sampled models (noaa_rates, hurdat2_site)",
         ));
     }
     let (storms, rate_per_year, influence_radius_m) = match raw.model.as_str() {
@@ -1089,10 +1095,22 @@ pub fn resolve_hurricanes(
                 settings.radius_m,
             )
         }
+        "hurdat2_replay" => {
+            let settings = record_settings(Some(raw), site, ctx)?;
+            let (rate, model) = resolve_site_storms(&settings, &passage, (b_min, b_max), ctx)?;
+            (
+                StormModel::Hurdat2Replay {
+                    site: std::sync::Arc::new(model),
+                    seasons: settings.period,
+                },
+                rate,
+                settings.radius_m,
+            )
+        }
         other => {
             return Err(c
                 .at("model")
-                .invalid(other, "one of: noaa_rates, hurdat2_site"));
+                .invalid(other, "one of: noaa_rates, hurdat2_site, hurdat2_replay"));
         }
     };
     let hazard = HazardModel {
@@ -1229,6 +1247,35 @@ fn resolve_climate(
             i1,
         )?,
     })
+}
+
+/// A historical replay (`model = "hurdat2_replay"`) replays one recorded season per service
+/// year: its `record_period` must span exactly the service life's years.
+pub fn check_replay_over_life(
+    hurricanes: &HurricaneSettings,
+    service_life_y: u32,
+    ctx: &Ctx,
+) -> Result<(), StudyError> {
+    let StormModel::Hurdat2Replay {
+        seasons: (first, last),
+        ..
+    } = hurricanes.hazard.storms
+    else {
+        return Ok(());
+    };
+    let seasons = i64::from(last) - i64::from(first) + 1;
+    if seasons != i64::from(service_life_y) {
+        let end = crate::sampler::site_hazard::DEFAULT_PERIOD.1;
+        let start = i64::from(end) - i64::from(service_life_y) + 1;
+        return Err(ctx.at("hurricanes").at("record_period").invalid(
+            format!("[{first}, {last}] ({seasons} seasons)"),
+            format!(
+                "a replay plays one recorded season per service year: {service_life_y} seasons \
+                 for the {service_life_y}-year service life, e.g. [{start}, {end}]"
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// The climate trend of `[hurricanes.climate]` over a service life of `service_life_y` years:

@@ -237,6 +237,7 @@ pub fn resolve_scene(
     };
     if let Some(h) = &hurricanes {
         fields::check_climate_over_life(h, raw.study.service_life_y, ctx)?;
+        fields::check_replay_over_life(h, raw.study.service_life_y, ctx)?;
     }
     let road = raw
         .road

@@ -227,3 +227,50 @@ fn wind_command_replays_a_storm_on_its_wind_window() {
     refused_args.extend(["--set", "hurricanes.window_threshold_mps=99"]);
     crate::common::refused(&refused_args, &["hurricanes.window_threshold_mps", "99"]);
 }
+
+/// The historical replay (`model = "hurdat2_replay"`, issue #17) plays one recorded season per
+/// service year, so a record period of another length is refused naming the key, the seasons it
+/// has and the ones the life needs; it is the recorded climate, so a climate trend or the
+/// NOAA-rate landfall decay is refused too; the shipped companion checks.
+#[test]
+fn historical_replay_bad_input_names_key_and_range() {
+    let replay = |set: &[&str], needles: &[&str]| {
+        let mut args = vec!["check", "studies/luling-replay.toml", "--quiet"];
+        for s in set {
+            args.extend(["--set", s]);
+        }
+        refused(&args, needles);
+    };
+    replay(
+        &["hurricanes.record_period=[1926, 2024]"],
+        &[
+            "hurricanes.record_period",
+            "99 seasons",
+            "100-year service life",
+            "[1926, 2025]",
+        ],
+    );
+    replay(
+        &[
+            "study.service_life_y=75",
+            "hurricanes.record_period=[1926, 2025]",
+        ],
+        &[
+            "hurricanes.record_period",
+            "75-year service life",
+            "[1951, 2025]",
+        ],
+    );
+    replay(
+        &[
+            "hurricanes.climate.rate_change_per_century=0.1",
+            "hurricanes.climate.intensity_change_per_century=0.0",
+        ],
+        &["hurricanes.climate", "hurdat2_replay"],
+    );
+    replay(
+        &["hurricanes.landfall_distance_km=40.0"],
+        &["landfall_distance_km", "noaa_rates"],
+    );
+    succeeds(&["check", "studies/luling-replay.toml", "--quiet"]);
+}

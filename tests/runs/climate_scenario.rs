@@ -142,3 +142,73 @@ fn climate_scenario_is_labelled_and_keeps_common_random_numbers() {
     let (d0, d1) = (hurricane_damage(&off), hurricane_damage(&on));
     assert!(d1 > d0, "hurricane damage {d0} → {d1}");
 }
+
+/// Reference: the HURDAT2 record, counted independently (`scripts/hurdat2_site_counts.py
+/// --first Y --last Y --radii 250` for each season 1951–2025: 19 hurricanes within 250 km of
+/// the Luling site, in the seasons listed below). A historical replay (`model =
+/// "hurdat2_replay"`, issue #17) of those 75 seasons over the quick study's 75-year life puts
+/// in every realisation exactly those storms, in `events.parquet`'s 1-based service years
+/// (season − 1950), with the same category and peak wind in every realisation; what differs
+/// between realisations is the turbulence, so the storms' damage does.
+#[test]
+fn historical_replay_plays_the_record_in_every_realisation() {
+    let out = common::scratch("historical_replay");
+    run(
+        &out,
+        &[
+            "hurricanes.model=\"hurdat2_replay\"",
+            "hurricanes.record_radius_km=250.0",
+            "hurricanes.record_period=[1951, 2025]",
+        ],
+    );
+    let seasons = [
+        1956, 1960, 1965, 1969, 1974, 1979, 1985, 1985, 1992, 1997, 1998, 1998, 2002, 2005, 2008,
+        2017, 2020, 2020, 2021,
+    ];
+    let expected: Vec<u16> = seasons.iter().map(|s| (s - 1950) as u16).collect();
+    let batches = common::read_parquet(&out.join("events.parquet"));
+    let detail = common::all_strings(&batches, "detail");
+    let years = common::opt_u16s(&batches, "year");
+    let realisation: Vec<u64> = batches
+        .iter()
+        .flat_map(|b| {
+            use arrow_array::cast::AsArray;
+            b.column_by_name("realisation")
+                .unwrap()
+                .as_primitive::<arrow_array::types::UInt64Type>()
+                .values()
+                .to_vec()
+        })
+        .collect();
+    let wind: Vec<f64> = batches
+        .iter()
+        .flat_map(|b| common::floats(b, "peak_wind_10m_mps"))
+        .collect();
+    let damage: Vec<f64> = batches
+        .iter()
+        .flat_map(|b| common::floats(b, "damage_increment"))
+        .collect();
+    let first = &detail[0];
+    let mut per: HashMap<u64, Vec<(u16, f64, f64)>> = HashMap::new();
+    for i in 0..detail.len() {
+        if &detail[i] == first {
+            per.entry(realisation[i])
+                .or_default()
+                .push((years[i].unwrap(), wind[i], damage[i]));
+        }
+    }
+    assert_eq!(per.len(), 8, "every realisation has storms");
+    let reference = &per[&0];
+    for (r, storms) in &per {
+        let y: Vec<u16> = storms.iter().map(|s| s.0).collect();
+        assert_eq!(y, expected, "realisation {r}: service years of the storms");
+        for (a, b) in storms.iter().zip(reference) {
+            assert_eq!(a.1, b.1, "realisation {r}: the recorded peak wind");
+        }
+    }
+    assert_ne!(
+        per[&0].iter().map(|s| s.2).collect::<Vec<_>>(),
+        per[&1].iter().map(|s| s.2).collect::<Vec<_>>(),
+        "the turbulence differs between realisations"
+    );
+}

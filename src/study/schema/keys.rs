@@ -2192,8 +2192,8 @@ pub static TABLES: &[Table] = &[
                 "",
                 "string",
                 "\"noaa_rates\"",
-                "\"noaa_rates\", \"hurdat2_site\"",
-                "Storm model: the seed paper's NOAA rate, category shares and regressions, or the rate and storms resampled from the HURDAT2 record's passages within `record_radius_km`.",
+                "\"noaa_rates\", \"hurdat2_site\", \"hurdat2_replay\"",
+                "Storm model: the seed paper's NOAA rate, category shares and regressions; the rate and storms resampled from the HURDAT2 record's passages within `record_radius_km`; or the historical replay of those passages, each once in the service year of its season (`record_period` then spans the service life's years; the same history in every realisation).",
                 "METHOD.md §6",
             ),
             key(
@@ -2462,8 +2462,8 @@ pub static TABLES: &[Table] = &[
                 "",
                 "array of 2 integers",
                 "[1900, 2025]",
-                "[first, last] with 1851 ≤ first ≤ last ≤ 2100, within the record",
-                "Seasons `[first, last]` of the record statistics.",
+                "[first, last] with 1851 ≤ first ≤ last ≤ 2100, within the record; `hurdat2_replay`: exactly `service_life_y` seasons",
+                "Seasons `[first, last]` of the record statistics (of the replay: season first is service year 1).",
                 "`sampler::site_hazard::DEFAULT_PERIOD`",
             ),
             key(
