@@ -382,18 +382,8 @@ fn library_samples(
         progress.note(&format!("library cache ignored ({why}); simulating anew"));
     }
     // The deck panel of local details, which the library's first crossings would solve
-    // inside the library's bar: solved here under a bar of its own.
-    let scene = wanted.simulator.scene();
-    if scene.local_pending() {
-        progress.stage_begin(
-            "deck panel phases",
-            crate::structure::shell::surfaces::DECK_SURFACE_STEPS,
-        );
-        scene
-            .local_with(&|| progress.stage_step())
-            .map_err(crate::Error::after_resolve)?;
-        progress.stage_done();
-    }
+    // inside the library's bar: solved (or read from the cache) here under a bar of its own.
+    deck_panel(wanted.simulator.scene(), options, progress)?;
     // The initial samples' bar; each round of the filling gets its own, of its additions.
     progress.stage_begin("library simulations", jobs);
     let round_started = |r: library::FillRound<'_>| {
@@ -440,6 +430,63 @@ fn library_samples(
         }
     }
     Ok((samples, true))
+}
+
+/// Build the deck panel's surfaces of a scene with local details if they are still to be
+/// built: read from the cache, or solved under a bar of its own (and stored); say which. A
+/// library job (`--library-only`) fails if it cannot store them.
+fn deck_panel(
+    scene: &crate::scene::Scene,
+    options: &RunOptions,
+    progress: &dyn Progress,
+) -> Result<()> {
+    use crate::scene::PanelSource;
+    if !scene.local_pending() {
+        return Ok(());
+    }
+    progress.stage_begin(
+        "deck panel phases",
+        crate::structure::shell::surfaces::DECK_SURFACE_STEPS,
+    );
+    scene
+        .local_with(&|| progress.stage_step())
+        .map_err(crate::Error::after_resolve)?;
+    progress.stage_done();
+    match scene.local_report().map(|r| &r.source) {
+        None | Some(PanelSource::Solved) => {}
+        Some(PanelSource::Read(p)) => {
+            progress.note(&format!(
+                "deck panel: influence surfaces read from {}",
+                p.display()
+            ));
+        }
+        Some(PanelSource::Stored { why, stored }) => {
+            if let Some(why) = why {
+                progress.note(&format!("deck panel cache ignored ({why}); solved anew"));
+            }
+            match stored {
+                Ok(p) => progress.note(&format!(
+                    "deck panel: influence surfaces cached in {}",
+                    p.display()
+                )),
+                Err(e) if options.library_use == library_cache::LibraryUse::BuildOnly => {
+                    return Err(crate::Error::Usage(format!(
+                        "--library-only: the deck panel's surfaces could not be cached: {e}"
+                    )));
+                }
+                Err(e) => progress.note(&format!("deck panel not cached: {e}")),
+            }
+        }
+    }
+    for w in scene
+        .local_report()
+        .iter()
+        .flat_map(|r| &r.details)
+        .filter_map(|d| d.edge_warning())
+    {
+        progress.note(&w);
+    }
+    Ok(())
 }
 
 /// Check a plan as far as a run would before its first simulation: for a physics study the
@@ -489,6 +536,13 @@ fn physics_run(
     let start = std::time::Instant::now();
     let setup = PhysicsSetup::new(plan, physics)?;
     let scene = &setup.scene;
+    if let Some(dir) = &options.library_cache {
+        scene.use_panel_cache(crate::scene::PanelCache {
+            dir: dir.clone(),
+            read_only: options.library_use == library_cache::LibraryUse::ReadOnly,
+            study: plan.name.clone(),
+        });
+    }
     let hurricanes = scene.plan.hurricanes.as_ref();
     let thresholds = setup.thresholds;
     let lib = &physics.library;
@@ -543,7 +597,9 @@ fn physics_run(
     if let (library_cache::LibraryUse::BuildOnly, Some((samples, simulated))) =
         (options.library_use, &early)
     {
-        // The library job of a cluster workflow: no output folder is opened or written.
+        // The library job of a cluster workflow: no output folder is opened or written. It
+        // fills the deck panel's cache too (a library read from the cache never solved it).
+        deck_panel(scene, options, progress)?;
         let simulated = *simulated;
         let dir = options.library_cache.as_deref().ok_or_else(|| {
             crate::Error::Usage("--library-only needs a library cache folder".into())
@@ -625,10 +681,14 @@ fn physics_run(
     // from the library), which load the deck panel through the global modes alone.
     let mut before = vec![("resolve and modes", setup_s)];
     if !panel_before && let Some(r) = scene.local_report() {
-        let p = &r.panel;
-        let panel_s = (p.mesh + p.assembly + p.factorisation + p.surfaces).as_secs_f64();
-        library_s = (library_s - panel_s).max(0.0);
-        before.push(("deck panel", panel_s));
+        library_s = (library_s - r.seconds).max(0.0);
+        before.push((
+            match r.source {
+                crate::scene::PanelSource::Read(_) => "deck panel (from the cache)",
+                _ => "deck panel",
+            },
+            r.seconds,
+        ));
     }
     before.push(("library", library_s));
     let outcome = runner::run_in(

@@ -1,8 +1,9 @@
-//! `stormlife cache list|clean [DIR]`: the everyday damage libraries a physics run cached
-//! (`stormlife::pipeline::library_cache`; issue #19).
+//! `stormlife cache list|clean [DIR]`: the everyday damage libraries and deck-panel influence
+//! surfaces a physics run cached (`stormlife::pipeline::library_cache`; issues #19, #18).
 //!
 //! DIR defaults to `results/.stormlife-cache`, the cache of runs with the default output
-//! folder (`results/<study name>`). Only the cache's own files (`library-<key>.postcard.zst`, and `.json.zst` of earlier versions) are
+//! folder (`results/<study name>`). Only the cache's own files (`library-<key>.postcard.zst`,
+//! `.json.zst` of earlier versions, and `deckpanel-<key>.postcard.zst`) are
 //! listed or removed; anything else in the folder is left alone.
 
 use super::Global;
@@ -19,16 +20,18 @@ pub struct Args {
 
 #[derive(Debug, clap::Subcommand)]
 pub enum Action {
-    /// List the cached libraries, least recently used first: key, study, seed, size, last use.
+    /// List the cached libraries and deck panels, least recently used first: kind, key, study,
+    /// seed, size, last use.
     List {
         /// Cache folder (default: results/.stormlife-cache).
         dir: Option<PathBuf>,
     },
-    /// Remove cached libraries: all of them, or those last used more than --older-than days ago.
+    /// Remove cached libraries and deck panels: all of them, or those last used more than
+    /// --older-than days ago.
     Clean {
         /// Cache folder (default: results/.stormlife-cache).
         dir: Option<PathBuf>,
-        /// Remove only the libraries last used more than DAYS days ago (fractions allowed).
+        /// Remove only the files last used more than DAYS days ago (fractions allowed).
         #[arg(long, value_name = "DAYS")]
         older_than: Option<f64>,
     },
@@ -64,26 +67,34 @@ pub fn execute(args: Args, global: Global) -> Result<()> {
                 return Ok(());
             }
             let total: u64 = entries.iter().map(|e| e.bytes).sum();
+            let panels = entries
+                .iter()
+                .filter(|e| e.kind == library_cache::Kind::DeckPanel)
+                .count();
             println!(
-                "{}: {} libraries, {:.1} MB",
+                "{}: {} libraries, {} deck panels, {:.1} MB",
                 dir.display(),
-                entries.len(),
+                entries.len() - panels,
+                panels,
                 megabytes(total)
             );
             if entries.is_empty() {
                 return Ok(());
             }
             println!(
-                "  {:<16}  {:<24}  {:>20}  {:>9}  {:>14}",
-                "key", "study", "seed", "size_mb", "last_used_days"
+                "  {:<10}  {:<16}  {:<24}  {:>20}  {:>9}  {:>14}",
+                "kind", "key", "study", "seed", "size_mb", "last_used_days"
             );
             for e in &entries {
-                let (study, seed) = match &e.label {
-                    Some(l) => (l.study.clone(), l.seed.to_string()),
-                    None => ("(unreadable)".to_string(), "-".to_string()),
+                let (study, seed) = match (&e.label, e.kind) {
+                    // The panel's solve draws nothing: no seed.
+                    (Some(l), library_cache::Kind::DeckPanel) => (l.study.clone(), "-".into()),
+                    (Some(l), _) => (l.study.clone(), l.seed.to_string()),
+                    (None, _) => ("(unreadable)".to_string(), "-".to_string()),
                 };
                 println!(
-                    "  {:<16}  {:<24}  {:>20}  {:>9.2}  {:>14.2}",
+                    "  {:<10}  {:<16}  {:<24}  {:>20}  {:>9.2}  {:>14.2}",
+                    e.kind.label(),
                     e.key,
                     study,
                     seed,
@@ -109,10 +120,15 @@ pub fn execute(args: Args, global: Global) -> Result<()> {
             let removed = library_cache::remove_older_than(&dir, cutoff).map_err(io(&dir))?;
             if !global.quiet {
                 let freed: u64 = removed.iter().map(|e| e.bytes).sum();
+                let panels = removed
+                    .iter()
+                    .filter(|e| e.kind == library_cache::Kind::DeckPanel)
+                    .count();
                 println!(
-                    "{}: removed {} libraries, {:.1} MB",
+                    "{}: removed {} libraries and {} deck panels, {:.1} MB",
                     dir.display(),
-                    removed.len(),
+                    removed.len() - panels,
+                    panels,
                     megabytes(freed)
                 );
             }

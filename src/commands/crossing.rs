@@ -362,6 +362,14 @@ pub fn execute(args: Args, global: Global) -> Result<()> {
     // it, under a bar of its own.
     super::solve_deck_panel(&scene, global.quiet)?;
     if !global.quiet {
+        for w in scene
+            .local_report()
+            .iter()
+            .flat_map(|r| &r.details)
+            .filter_map(|d| d.edge_warning())
+        {
+            eprintln!("stormlife: {w}");
+        }
         println!(
             "bridge: {} ({} modes, {:.3}–{:.3} Hz, {} deck nodes over {:.1} m, {} details); modal analysis {:.2} s",
             scene.plan.name,

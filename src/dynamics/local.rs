@@ -80,20 +80,49 @@ impl LocalSurface {
     }
 
     /// Largest |I| on the grid's boundary over the largest |I| inside: the truncation the
-    /// zero outside the grid makes (small when the grid spans the detail's reach).
+    /// zero outside the grid makes (small when the grid spans the detail's reach). The larger
+    /// of [`Self::edge_ratios`]' two.
     pub fn edge_ratio(&self) -> f64 {
+        let e = self.edge_ratios();
+        e.ends.max(e.sides)
+    }
+
+    /// The edge ratio of the grid's two kinds of edge: its first and last rows along the deck
+    /// (the tyre positions nearest the panel's end floor beams, x = 0 and x = L) and its first
+    /// and last columns across (nearest the panel's long edges, y = 0 and y = W).
+    pub fn edge_ratios(&self) -> EdgeRatios {
         let (nx, ny) = (self.grid_x_m.len(), self.grid_y_m.len());
         let peak = self.mpa_per_n.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-        let mut edge = 0.0_f64;
+        let (mut ends, mut sides) = (0.0_f64, 0.0_f64);
         for j in 0..ny {
             for i in 0..nx {
-                if i == 0 || j == 0 || i + 1 == nx || j + 1 == ny {
-                    edge = edge.max(self.mpa_per_n[i + j * nx].abs());
+                let v = self.mpa_per_n[i + j * nx].abs();
+                if i == 0 || i + 1 == nx {
+                    ends = ends.max(v);
+                }
+                if j == 0 || j + 1 == ny {
+                    sides = sides.max(v);
                 }
             }
         }
-        if peak > 0.0 { edge / peak } else { 0.0 }
+        if peak > 0.0 {
+            EdgeRatios {
+                ends: ends / peak,
+                sides: sides / peak,
+            }
+        } else {
+            EdgeRatios::default()
+        }
     }
+}
+
+/// [`LocalSurface::edge_ratios`]: largest |I| on an edge of the grid over the peak |I|.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct EdgeRatios {
+    /// On the rows nearest the panel's ends along the deck (x = 0, L: `floor_beam.bays`).
+    pub ends: f64,
+    /// On the columns nearest its long edges across (y = 0, W: `width_m`).
+    pub sides: f64,
 }
 
 /// The local surfaces of a deck's details.

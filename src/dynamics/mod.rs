@@ -49,7 +49,7 @@ pub use self::coupled::{
     CoupledSolver, SolverOptions, StepView, VehicleRun, window_runs, window_vehicles,
 };
 pub use self::influence::StaticInfluence;
-pub use self::local::{LocalStress, LocalSurface};
+pub use self::local::{EdgeRatios, LocalStress, LocalSurface};
 pub use self::modal_wind::{
     ForcingSettings, HurricaneForcing, ModalPassage, PassageWorkspace, solve_modal_passage,
     solve_modal_span, synthesise_modal_passage,

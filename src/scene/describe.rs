@@ -47,17 +47,22 @@ impl Scene {
             for l in &r.details {
                 let _ = writeln!(
                     s,
-                    "  local      {} reads panel detail {}: peak |I| {:.4} MPa/kN, edge/peak {:.3}, {}",
+                    "  local      {} reads panel detail {}: peak |I| {:.4} MPa/kN, edge/peak {:.3} (ends {:.3}, sides {:.3}), {}",
                     l.name,
                     l.local,
                     l.peak_mpa_per_kn,
-                    l.edge_ratio,
+                    l.edge_ratio(),
+                    l.edge.ends,
+                    l.edge.sides,
                     if l.with_global {
                         "plus the global stress (longitudinal)"
                     } else {
                         "local only (not a longitudinal component)"
                     }
                 );
+                if let Some(w) = l.edge_warning() {
+                    let _ = writeln!(s, "  {w}");
+                }
             }
         }
         match &self.plan.aero {

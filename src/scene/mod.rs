@@ -40,7 +40,10 @@ mod traffic;
 mod wind;
 pub mod wind_event;
 
-pub use self::local::{LocalDetailReport, LocalReport};
+pub use self::local::{
+    EDGE_RATIO_WARN, LocalDetailReport, LocalReport, PanelCache, PanelSource, PanelSurfaces,
+    load_panel, panel_key, solve_panel, store_panel,
+};
 pub use self::solve::HurricaneReport;
 pub use self::storm::{HurricaneWind, SideSpan, side_spans, storm_side};
 pub use self::wind::{StationaryField, StationaryWorkspace, WindRecord};
@@ -84,6 +87,8 @@ pub struct Scene {
     /// Serialises the first build (rayon workers of the library would otherwise each solve
     /// the panel at once).
     local_build: std::sync::Mutex<()>,
+    /// The cache folder of the deck panel's surfaces, if any ([`Scene::use_panel_cache`]).
+    panel_cache: OnceLock<local::PanelCache>,
 }
 
 impl std::fmt::Debug for Scene {
@@ -147,6 +152,7 @@ impl Scene {
                 None => OnceLock::from((LocalStress::default(), None)),
             },
             local_build: std::sync::Mutex::new(()),
+            panel_cache: OnceLock::new(),
             plan: plan.clone(),
         })
     }

@@ -165,7 +165,7 @@ fn a_library_seed_lets_runs_of_other_seeds_share_the_cache() {
         .lines()
         .filter_map(|l| {
             let w: Vec<&str> = l.split_whitespace().collect();
-            (w.get(1) == Some(&"quick")).then(|| w[2])
+            (w.get(2) == Some(&"quick")).then(|| w[3])
         })
         .collect();
     seeds.sort();

@@ -14,6 +14,7 @@ mod library_error;
 mod library_fill;
 mod library_first;
 mod life_horizon;
+mod panel_cache;
 mod pf_system;
 mod physics_closed_form;
 mod physics_quick;

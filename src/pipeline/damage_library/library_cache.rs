@@ -32,6 +32,11 @@
 //! removes the least recently used others until the folder's libraries fit its size cap
 //! (`run --library-cache-max-mb`, default [`DEFAULT_MAX_MB`]). `stormlife cache list|clean`
 //! shows and removes them ([`entries`], [`remove_older_than`]).
+//!
+//! **Deck panels** (issue #18): the same folder holds the influence surfaces of a study's
+//! orthotropic deck panel (`deckpanel-<key>.postcard.zst`, `crate::scene::local`), written and
+//! read by this module's helpers ([`write_entry`], [`read_entry`], [`digest_of`]): listed,
+//! evicted and cleaned with the libraries.
 
 use super::blocks::digest;
 use super::library::{BuildSettings, Samples};
@@ -66,6 +71,34 @@ const SUFFIX: &str = ".postcard.zst";
 /// and cleaned), never read.
 const OLD_SUFFIX: &str = ".json.zst";
 const PREFIX: &str = "library-";
+/// File names of the cache's deck-panel surfaces: `deckpanel-<key>` and [`SUFFIX`].
+const PANEL_PREFIX: &str = "deckpanel-";
+
+/// What a cache file holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// An everyday damage library.
+    Library,
+    /// The influence surfaces of a deck panel (`crate::scene::local`).
+    DeckPanel,
+}
+
+impl Kind {
+    fn prefix(self) -> &'static str {
+        match self {
+            Kind::Library => PREFIX,
+            Kind::DeckPanel => PANEL_PREFIX,
+        }
+    }
+
+    /// How `cache list` names it.
+    pub fn label(self) -> &'static str {
+        match self {
+            Kind::Library => "library",
+            Kind::DeckPanel => "deck_panel",
+        }
+    }
+}
 
 /// What a cache file says of itself besides its samples (for `stormlife cache list`).
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -152,12 +185,22 @@ pub fn key(inputs: &KeyInputs<'_>) -> String {
             .map(|f| [f.name.display().to_string(), f.digest.clone()])
             .collect::<Vec<_>>(),
     });
+    digest_of(&id)
+}
+
+/// A cache key: xxHash64 of the JSON text of `id` ([`key`]; the deck panel's key).
+pub fn digest_of(id: &serde_json::Value) -> String {
     digest(id.to_string().as_bytes())
 }
 
 /// The file of `key` in the cache folder `dir`.
 pub fn path(dir: &Path, key: &str) -> PathBuf {
-    dir.join(format!("{PREFIX}{key}{SUFFIX}"))
+    path_of(dir, Kind::Library, key)
+}
+
+/// The file of a `kind` of entry `key` in the cache folder `dir`.
+pub fn path_of(dir: &Path, kind: Kind, key: &str) -> PathBuf {
+    dir.join(format!("{}{key}{SUFFIX}", kind.prefix()))
 }
 
 /// How a run uses the library cache (issue #20: the library-first cluster workflow).
@@ -191,19 +234,10 @@ pub fn load(
     settings: BuildSettings,
 ) -> Lookup {
     let p = path(dir, key);
-    // The folder is the user's (`--library-cache`): a FIFO or a device there is never read.
-    let compressed = match crate::input::read_regular(&p, FileKind::LIBRARY_CACHE) {
-        Ok(t) => t,
-        Err(DataError::Unreadable { source, .. })
-            if source.kind() == std::io::ErrorKind::NotFound =>
-        {
-            return Lookup::Miss;
-        }
-        Err(e) => return Lookup::Unusable(e.to_string()),
-    };
-    let text = match zstd::stream::decode_all(compressed.as_slice()) {
-        Ok(t) => t,
-        Err(e) => return Lookup::Unusable(format!("{}: not zstd data: {e}", p.display())),
+    let text = match read_entry(&p) {
+        Ok(Some(t)) => t,
+        Ok(None) => return Lookup::Miss,
+        Err(why) => return Lookup::Unusable(why),
     };
     match postcard::from_bytes::<Stored>(&text) {
         Err(e) => Lookup::Unusable(format!("{}: {e}", p.display())),
@@ -217,14 +251,56 @@ pub fn load(
             p.display()
         )),
         Ok(s) => {
-            // Last used now (the eviction order); a cache on a read-only file system stays as
-            // it is, which only makes the order less exact.
-            if let Ok(f) = std::fs::File::options().append(true).open(&p) {
-                let _ = f.set_modified(std::time::SystemTime::now());
-            }
+            touch(&p);
             Lookup::Hit(s.samples)
         }
     }
+}
+
+/// The postcard bytes of the cache file `p`, decompressed: None if there is no such file, an
+/// error (why, naming the file) if it is not a regular file or not zstd data.
+pub fn read_entry(p: &Path) -> Result<Option<Vec<u8>>, String> {
+    // The folder is the user's (`--library-cache`): a FIFO or a device there is never read.
+    let compressed = match crate::input::read_regular(p, FileKind::LIBRARY_CACHE) {
+        Ok(t) => t,
+        Err(DataError::Unreadable { source, .. })
+            if source.kind() == std::io::ErrorKind::NotFound =>
+        {
+            return Ok(None);
+        }
+        Err(e) => return Err(e.to_string()),
+    };
+    zstd::stream::decode_all(compressed.as_slice())
+        .map(Some)
+        .map_err(|e| format!("{}: not zstd data: {e}", p.display()))
+}
+
+/// Mark the cache file `p` as used now (the eviction order); a cache on a read-only file
+/// system stays as it is, which only makes the order less exact.
+pub fn touch(p: &Path) {
+    if let Ok(f) = std::fs::File::options().append(true).open(p) {
+        let _ = f.set_modified(std::time::SystemTime::now());
+    }
+}
+
+/// Write `value` to the cache file `p` (its folder created if needed) in postcard's binary
+/// form compressed with zstd (level 3), atomically (temporary file, then rename).
+pub fn write_entry<T: serde::Serialize>(p: &Path, value: &T) -> Result<PathBuf, OutputError> {
+    let io = |e: std::io::Error| OutputError::Io {
+        path: p.to_path_buf(),
+        source: e,
+    };
+    if let Some(dir) = p.parent() {
+        std::fs::create_dir_all(dir).map_err(|source| OutputError::Io {
+            path: dir.to_path_buf(),
+            source,
+        })?;
+    }
+    let binary = postcard::to_allocvec(value).map_err(|e| io(std::io::Error::other(e)))?;
+    let bytes = zstd::stream::encode_all(binary.as_slice(), 3).map_err(io)?;
+    let mut file = AtomicFile::create(p)?;
+    file.write_all(&bytes).map_err(io)?;
+    file.commit()
 }
 
 /// Store `samples` under `key` in `dir` (created if needed), atomically.
@@ -234,34 +310,21 @@ pub fn store(
     samples: &Samples,
     label: &Label,
 ) -> Result<PathBuf, OutputError> {
-    std::fs::create_dir_all(dir).map_err(|source| OutputError::Io {
-        path: dir.to_path_buf(),
-        source,
-    })?;
-    let p = path(dir, key);
-    let stored = StoredRef {
-        key,
-        label,
-        samples,
-    };
-    let io = |e: std::io::Error| OutputError::Io {
-        path: p.clone(),
-        source: e,
-    };
-    let binary = postcard::to_allocvec(&stored).map_err(|e| io(std::io::Error::other(e)))?;
-    let bytes = zstd::stream::encode_all(binary.as_slice(), 3).map_err(io)?;
-    let mut file = AtomicFile::create(&p)?;
-    file.write_all(&bytes).map_err(|source| OutputError::Io {
-        path: p.clone(),
-        source,
-    })?;
-    file.commit()
+    write_entry(
+        &path(dir, key),
+        &StoredRef {
+            key,
+            label,
+            samples,
+        },
+    )
 }
 
-/// One library file of a cache folder.
+/// One file of a cache folder: a library or a deck panel's surfaces.
 #[derive(Debug, Clone)]
 pub struct Entry {
     pub path: PathBuf,
+    pub kind: Kind,
     pub key: String,
     pub bytes: u64,
     /// When it was last stored or read.
@@ -270,9 +333,10 @@ pub struct Entry {
     pub label: Option<Label>,
 }
 
-/// The library files of `dir` (none if the folder does not exist), least recently used first.
+/// The cache files of `dir` (none if the folder does not exist), least recently used first.
 /// Only regular files named `library-<key>.postcard.zst` (or `.json.zst`, the JSON form of
-/// earlier versions) are the cache's; anything else is left.
+/// earlier versions) and `deckpanel-<key>.postcard.zst` are the cache's; anything else is
+/// left.
 pub fn entries(dir: &Path, with_labels: bool) -> std::io::Result<Vec<Entry>> {
     let read = match std::fs::read_dir(dir) {
         Ok(r) => r,
@@ -283,11 +347,17 @@ pub fn entries(dir: &Path, with_labels: bool) -> std::io::Result<Vec<Entry>> {
     for item in read {
         let item = item?;
         let name = item.file_name().to_string_lossy().into_owned();
-        let Some(key) = name.strip_prefix(PREFIX).and_then(|n| {
+        let library = name.strip_prefix(PREFIX).and_then(|n| {
             n.strip_suffix(SUFFIX)
                 .or_else(|| n.strip_suffix(OLD_SUFFIX))
-        }) else {
-            continue;
+        });
+        let panel = name
+            .strip_prefix(PANEL_PREFIX)
+            .and_then(|n| n.strip_suffix(SUFFIX));
+        let (kind, key) = match (library, panel) {
+            (Some(k), _) => (Kind::Library, k),
+            (None, Some(k)) => (Kind::DeckPanel, k),
+            (None, None) => continue,
         };
         let meta = item.metadata()?;
         if !meta.is_file() {
@@ -296,6 +366,7 @@ pub fn entries(dir: &Path, with_labels: bool) -> std::io::Result<Vec<Entry>> {
         let label = with_labels.then(|| label_of(&item.path())).flatten();
         out.push(Entry {
             path: item.path(),
+            kind,
             key: key.to_string(),
             bytes: meta.len(),
             last_used: meta.modified()?,
@@ -306,7 +377,8 @@ pub fn entries(dir: &Path, with_labels: bool) -> std::io::Result<Vec<Entry>> {
     Ok(out)
 }
 
-/// The label of a cache file, if it reads.
+/// The label of a cache file, if it reads (a library's and a deck panel's both begin with
+/// their key and label).
 fn label_of(path: &Path) -> Option<Label> {
     /// The prefix of [`Stored`]: postcard reads it and leaves the samples' bytes.
     #[derive(serde::Deserialize)]
@@ -321,8 +393,9 @@ fn label_of(path: &Path) -> Option<Label> {
         .map(|(h, _)| h.label)
 }
 
-/// Remove the least recently used libraries of `dir` other than `keep` until the folder's
-/// libraries take at most `max_bytes` (None: no cap). The removed files.
+/// Remove the least recently used files of `dir` (libraries and deck panels) other than
+/// `keep` (a key) until the folder's files take at most `max_bytes` (None: no cap). The removed
+/// files.
 pub fn evict(dir: &Path, max_bytes: Option<u64>, keep: &str) -> std::io::Result<Vec<PathBuf>> {
     let Some(max) = max_bytes else {
         return Ok(Vec::new());
@@ -344,8 +417,8 @@ pub fn evict(dir: &Path, max_bytes: Option<u64>, keep: &str) -> std::io::Result<
     Ok(removed)
 }
 
-/// Remove the libraries of `dir` last used before `cutoff` (None: all of them). The removed
-/// entries.
+/// Remove the cache files of `dir` (libraries and deck panels) last used before `cutoff`
+/// (None: all of them). The removed entries.
 pub fn remove_older_than(
     dir: &Path,
     cutoff: Option<std::time::SystemTime>,
@@ -364,16 +437,27 @@ pub fn remove_older_than(
 mod tests {
     use super::*;
 
-    /// The size cap removes the least recently used libraries first, never the one just
-    /// stored, and never a file that is not the cache's.
+    /// The size cap removes the least recently used files first (libraries and deck panels
+    /// alike), never the one just stored, and never a file that is not the cache's.
     #[test]
     fn eviction_removes_the_least_recently_used_first() {
         let dir = std::env::temp_dir().join(format!("stormlife-evict-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).unwrap();
         let now = std::time::SystemTime::now();
-        for (key, age_s) in [("old", 300), ("mid", 200), ("new", 100), ("kept", 400)] {
-            let p = path(&dir, key);
+        for (key, age_s) in [
+            ("old", 300),
+            ("panel", 250),
+            ("mid", 200),
+            ("new", 100),
+            ("kept", 400),
+        ] {
+            let kind = if key == "panel" {
+                Kind::DeckPanel
+            } else {
+                Kind::Library
+            };
+            let p = path_of(&dir, kind, key);
             std::fs::write(&p, [0u8; 100]).unwrap();
             let f = std::fs::File::options().append(true).open(&p).unwrap();
             f.set_modified(now - std::time::Duration::from_secs(age_s))
@@ -383,11 +467,19 @@ mod tests {
         let keys = |v: Vec<Entry>| v.into_iter().map(|e| e.key).collect::<Vec<_>>();
         assert_eq!(
             keys(entries(&dir, false).unwrap()),
-            ["kept", "old", "mid", "new"]
+            ["kept", "old", "panel", "mid", "new"]
         );
-        // 400 bytes over a cap of 250: "old" and "mid" go ("kept" is the one just stored).
+        // 500 bytes over a cap of 250: "old", the panel and "mid" go ("kept" is the one just
+        // stored).
         let removed = evict(&dir, Some(250), "kept").unwrap();
-        assert_eq!(removed, [path(&dir, "old"), path(&dir, "mid")]);
+        assert_eq!(
+            removed,
+            [
+                path(&dir, "old"),
+                path_of(&dir, Kind::DeckPanel, "panel"),
+                path(&dir, "mid")
+            ]
+        );
         assert_eq!(keys(entries(&dir, false).unwrap()), ["kept", "new"]);
         assert!(evict(&dir, None, "kept").unwrap().is_empty());
         assert!(dir.join("library-notes.txt").exists());

@@ -17,8 +17,9 @@ pub struct DetailRequest {
     pub component: Component,
 }
 
-/// Sizes and stage timings of a run.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Sizes and stage timings of a run (stored with the surfaces in the cache,
+/// `crate::scene::local`).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RunReport {
     pub nodes: usize,
     pub elements: usize,
