@@ -214,19 +214,19 @@ impl LocalDetailReport {
         let mut edges = Vec::new();
         if self.edge.ends > EDGE_RATIO_WARN {
             edges.push(format!(
-                "{:.1} % at its ends along the deck (more bays: bridge.orthotropic_deck.floor_beam.bays, with grid.x_count to keep the spacing)",
+                "{:.1} % of its peak at its ends along the deck (more bays: bridge.orthotropic_deck.floor_beam.bays, with grid.x_count to keep the spacing)",
                 100.0 * self.edge.ends
             ));
         }
         if self.edge.sides > EDGE_RATIO_WARN {
             edges.push(format!(
-                "{:.1} % at its sides across the deck (a wider panel: bridge.orthotropic_deck.width_m, with grid.y_count)",
+                "{:.1} % of its peak at its sides across the deck (a wider panel: bridge.orthotropic_deck.width_m, with grid.y_count)",
                 100.0 * self.edge.sides
             ));
         }
         (!edges.is_empty()).then(|| {
             format!(
-                "warning: the influence surface of local detail {} (panel detail {}) is cut off by the zero beyond its grid at {} of its peak; wheels beyond the panel are not felt (METHOD.md section 3a)",
+                "warning: the influence surface of local detail {} (panel detail {}) is cut off by the zero beyond its grid: {}; wheels beyond the panel are not felt (METHOD.md section 3a)",
                 self.name,
                 self.local,
                 edges.join(" and ")
@@ -392,11 +392,11 @@ mod tests {
             "bridge.orthotropic_deck.floor_beam.bays=1",
             "bridge.orthotropic_deck.floor_beam.spacing_m=2.0",
             "bridge.orthotropic_deck.grid.x_count=9",
-            "bridge.orthotropic_deck.grid.y_count=5",
+            "bridge.orthotropic_deck.grid.y_count=9",
             "bridge.orthotropic_deck.detail.0.rib=1",
             "bridge.orthotropic_deck.detail.0.x_m=1.0",
             "bridge.orthotropic_deck.detail.1.rib=1",
-            "bridge.orthotropic_deck.detail.1.floor_beam=1",
+            "bridge.orthotropic_deck.detail.1.floor_beam=0",
             "bridge.orthotropic_deck.detail.2.x_m=1.0",
             "bridge.orthotropic_deck.detail.2.y_m=0.9",
         ]
@@ -424,7 +424,7 @@ mod tests {
         assert_eq!(load_panel(&dir, &key, &plan), Ok(None));
         let solved = solve_panel(&plan, &|| {}).unwrap();
         assert_eq!(solved.stress_pa_per_n.len(), 3);
-        assert!(solved.stress_pa_per_n.iter().all(|v| v.len() == 9 * 5));
+        assert!(solved.stress_pa_per_n.iter().all(|v| v.len() == 9 * 9));
         assert!(solved.stress_pa_per_n.iter().flatten().any(|v| *v != 0.0));
         let p = store_panel(&dir, &key, &solved, "small").unwrap();
         let back = load_panel(&dir, &key, &plan).unwrap().unwrap();

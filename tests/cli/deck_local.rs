@@ -95,6 +95,61 @@ fn rib_to_deck_hand_check_matches_the_surface() {
     assert!((fatigue_i - 1.75 * 1.15 * printed).abs() <= 0.1 + 1.75 * 1.15 * 0.05);
     assert!((number_after(line, "threshold") - 52.3).abs() <= 0.05);
     assert!(line.contains("finite life"), "{line}");
+    // The edge ratios by hand from the same surface: the largest |I| on the first and last
+    // rows along the deck (ends) and columns across (sides) over the peak |I|; `check` prints
+    // them to 3 decimals (±0.0005), and warns of a cut-off above 1 % naming the detail, the
+    // edge and the key to change.
+    let (nx, ny) = (xs.len(), ys.len());
+    let peak = values.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let (mut ends, mut sides) = (0.0_f64, 0.0_f64);
+    for j in 0..ny {
+        for i in 0..nx {
+            let v = values[i + j * nx].abs();
+            if i == 0 || i + 1 == nx {
+                ends = ends.max(v);
+            }
+            if j == 0 || j + 1 == ny {
+                sides = sides.max(v);
+            }
+        }
+    }
+    let local = out
+        .lines()
+        .find(|l| l.contains("local      rib_to_deck_wheel_path"))
+        .unwrap_or_else(|| panic!("no local line in\n{out}"));
+    let after = |key: &str| -> f64 {
+        let rest = &local[local.find(key).unwrap() + key.len()..];
+        rest.trim_start()
+            .split([',', ')'])
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    assert!(
+        (after("(ends") - ends / peak).abs() <= 5e-4,
+        "{local}: ends {}",
+        ends / peak
+    );
+    assert!(
+        (after("sides") - sides / peak).abs() <= 5e-4,
+        "{local}: sides {}",
+        sides / peak
+    );
+    assert!(
+        sides / peak > 0.01,
+        "the default panel's sides are cut off above 1 %"
+    );
+    let warning = out
+        .lines()
+        .find(|l| {
+            l.contains("warning: the influence surface of local detail rib_to_deck_wheel_path")
+        })
+        .unwrap_or_else(|| panic!("no edge warning in\n{out}"));
+    assert!(
+        warning.contains("at its sides") && warning.contains("bridge.orthotropic_deck.width_m"),
+        "{warning}"
+    );
 }
 
 #[test]
