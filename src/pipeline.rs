@@ -465,10 +465,20 @@ fn deck_panel(
                 progress.note(&format!("deck panel cache ignored ({why}); solved anew"));
             }
             match stored {
-                Ok(p) => progress.note(&format!(
-                    "deck panel: influence surfaces cached in {}",
-                    p.display()
-                )),
+                Ok(p) => {
+                    progress.note(&format!(
+                        "deck panel: influence surfaces cached in {}",
+                        p.display()
+                    ));
+                    // The surfaces count in the folder's size cap like a library.
+                    let key = scene.plan.local.as_ref().map(crate::scene::panel_key);
+                    if let (Some(dir), Some(key)) = (&options.library_cache, key)
+                        && let Err(e) =
+                            library_cache::evict(dir, options.library_cache_max_bytes, &key)
+                    {
+                        progress.note(&format!("library cache not trimmed: {e}"));
+                    }
+                }
                 Err(e) if options.library_use == library_cache::LibraryUse::BuildOnly => {
                     return Err(crate::Error::Usage(format!(
                         "--library-only: the deck panel's surfaces could not be cached: {e}"

@@ -411,6 +411,37 @@ mod tests {
         }
     }
 
+    /// A read-only cache never solves the panel: without its file the surfaces are an error
+    /// naming the flag, the file and the command that builds them, and the panel stays to be
+    /// built (`run --library-read-only`).
+    #[test]
+    fn a_read_only_cache_without_the_surfaces_refuses_to_solve() {
+        let dir = std::env::temp_dir().join(format!("stormlife-panel-ro-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let study = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/luling.toml");
+        let scene = Scene::load(&study, None).unwrap();
+        assert!(scene.has_local());
+        scene.use_panel_cache(PanelCache {
+            dir: dir.clone(),
+            read_only: true,
+            study: "luling".into(),
+        });
+        let solved = std::cell::Cell::new(0);
+        let e = scene
+            .local_with(&|| solved.set(solved.get() + 1))
+            .unwrap_err()
+            .to_string();
+        assert_eq!(solved.get(), 0, "no phase of the panel's solve ran");
+        assert!(scene.local_pending());
+        assert!(
+            e.contains("--library-read-only")
+                && e.contains("deckpanel-")
+                && e.contains("--library-only"),
+            "{e}"
+        );
+        assert!(!dir.exists(), "a read-only use made the cache folder");
+    }
+
     /// Surfaces stored in the cache read back bit for bit (every f64 of the grid, the
     /// stresses and the panel points, the report's sizes and durations); the file is listed as
     /// a deck panel with the study's label; another key, a truncated file or a grid that is not
