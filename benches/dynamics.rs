@@ -376,6 +376,7 @@ fn hurricane_modal(c: &mut Criterion) {
         translation_speed_mps: 6.0,
         heading_deg: 0.0,
         closest_approach_m: 5e3,
+        track: None,
     };
     let turbulence = Turbulence {
         model: SpectrumModel::KaimalPanofsky,

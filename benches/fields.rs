@@ -86,6 +86,7 @@ fn hurricane(c: &mut Criterion) {
         // The eye passes 5 km from the site: Ū(t) spans a factor > 10 (calm eye to eyewall),
         // the widest speed range and so the most speed nodes (the floor at 0.1 max Ū).
         closest_approach_m: 5e3,
+        track: None,
     };
     let dt = 0.25;
     let run_setup = || {

@@ -402,6 +402,11 @@ fn library_samples(
         wanted.curves,
         &|_| progress.stage_step(),
         &round_started,
+        // The multiple-presence windows follow the cells under a bar of their own.
+        &|windows| {
+            progress.stage_done();
+            progress.stage_begin("library presence windows", windows);
+        },
         &options.interrupt,
     )?;
     progress.stage_done();

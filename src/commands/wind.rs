@@ -5,7 +5,8 @@
 //!   the non-stationary u, w at every deck point (stream `(seed, 0, HurricaneField, 0)`).
 //! * `--storm ID` (hurricane): replay one recorded storm (HURDAT2 id, e.g. AL092021) instead of
 //!   a drawn one: its parameters at its closest approach to the site (`hazard`'s kernel centre,
-//!   `stormlife::sampler::hurdat2_site`) on a straight track through that closest approach.
+//!   `stormlife::sampler::hurdat2_site`), along its recorded 6-hourly track interpolated in
+//!   time (`stormlife::sampler::recorded_tracks`).
 //! * `--everyday`: a stationary record of `wind.everyday_duration_s` at the mean speed
 //!   `--mean-wind-mps` (deck height, 10-min mean), or at a speed and direction drawn from the
 //!   everyday climate (stream `(seed, 0, EverydayWind, 0)`).
@@ -56,7 +57,8 @@ pub struct Args {
     #[arg(long, value_enum, hide = true)]
     pub event: Option<Event>,
     /// Hurricane only: replay this recorded storm (HURDAT2 id, e.g. AL092021) with its
-    /// parameters at closest approach to the site, on a straight track, instead of a drawn storm.
+    /// parameters at closest approach to the site, along its recorded track, instead of a drawn
+    /// storm.
     #[arg(long)]
     pub storm: Option<String>,
     /// Everyday only: 10-min mean wind speed at deck height (m/s); drawn from the climate if

@@ -9,7 +9,10 @@
 //!   north) at translation speed V_t; t = 0 at closest approach; closest approach d signed,
 //!   d > 0 when the site is on the right of the track (the stronger side in the northern
 //!   hemisphere). Site-relative storm centre c(t) = −d n̂ + V_t t ĥ with ĥ = (sin H, cos H)
-//!   (east, north) and n̂ = (cos H, −sin H) the right-hand normal.
+//!   (east, north) and n̂ = (cos H, −sin H) the right-hand normal. Or, for a replayed storm
+//!   ([`Storm::track`]), the recorded track: c(t), the velocity (its speed V_t and direction ĥ)
+//!   and Δp, R_max, B interpolated in time ([`super::recorded_track`]); the straight track's
+//!   fields then describe the storm at closest approach only.
 //! * Direction: cyclonic rotation (counter-clockwise in the northern hemisphere, clockwise in
 //!   the southern) turned inward by the inflow angle α: constant, or Phadke et al. (2003):
 //!   α = 10°(1 + r/R_max) for r < R_max, 20° + 25°(r/R_max − 1) up to 1.2 R_max, 25° beyond.
@@ -36,6 +39,7 @@
 //! Phadke asymmetry) is V_sym,max + ½V_t; [`PassageModel::storm_for_peak`] inverts that.
 
 use super::boundary_layer::{BoundaryLayer, terrain_speed_ratio};
+use super::recorded_track::RecordedTrack;
 use super::spectra::log_law_speed;
 use super::{FieldError, non_negative, positive};
 
@@ -138,7 +142,7 @@ impl Asymmetry {
 }
 
 /// One storm as it passes the site.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Storm {
     /// Central pressure deficit Δp (Pa).
     pub pressure_deficit_pa: f64,
@@ -152,6 +156,9 @@ pub struct Storm {
     pub heading_deg: f64,
     /// Closest approach d (m), > 0 with the site on the right of the track.
     pub closest_approach_m: f64,
+    /// The recorded track the storm follows (historical replay); `None`: the straight track
+    /// of the fields above.
+    pub track: Option<std::sync::Arc<RecordedTrack>>,
 }
 
 /// The Holland field is evaluated on a clock of this step (or every sample, if the passage
@@ -180,6 +187,8 @@ struct Track {
     coriolis: f64,
     sign: f64,
     inflow: (f64, f64, f64),
+    /// The recorded track's node of the previous evaluation ([`RecordedTrack::at`]).
+    cursor: usize,
 }
 
 /// Site and conversions: everything but the storm.
@@ -349,41 +358,65 @@ impl PassageModel {
             coriolis: coriolis(self.latitude_deg),
             sign: if self.latitude_deg >= 0.0 { 1.0 } else { -1.0 },
             inflow: (f64::NAN, 1.0, 0.0),
+            cursor: 0,
         }
     }
 
     /// [`Self::surface_wind`] with the track's constants computed once (and the inflow angle's
     /// cosine and sine reused while the angle is unchanged, as beyond 1.2 R_max).
     fn wind_on_track(&self, storm: &Storm, track: &mut Track, t_s: f64) -> (f64, f64) {
-        let ((hx, hy), (nx, ny)) = (track.heading, track.normal);
-        let vt = storm.translation_speed_mps;
-        // Site relative to the centre: s = −c(t) = d n̂ − V_t t ĥ.
-        let sx = storm.closest_approach_m * nx - vt * t_s * hx;
-        let sy = storm.closest_approach_m * ny - vt * t_s * hy;
+        // Site relative to the centre s = −c(t), the centre's velocity and the vortex.
+        let (sx, sy, (vt, hx, hy), dp, rmax, b) = match &storm.track {
+            None => {
+                let ((hx, hy), (nx, ny)) = (track.heading, track.normal);
+                let vt = storm.translation_speed_mps;
+                // Straight track: s = d n̂ − V_t t ĥ.
+                (
+                    storm.closest_approach_m * nx - vt * t_s * hx,
+                    storm.closest_approach_m * ny - vt * t_s * hy,
+                    (vt, hx, hy),
+                    storm.pressure_deficit_pa,
+                    storm.rmax_m,
+                    storm.holland_b,
+                )
+            }
+            Some(recorded) => {
+                let n = recorded.at(t_s, &mut track.cursor);
+                let vt = n.speed_mps();
+                let (vx, vy) = n.velocity_mps;
+                let h = if vt > 0.0 {
+                    (vx / vt, vy / vt)
+                } else {
+                    (0.0, 0.0)
+                };
+                (
+                    -n.east_m,
+                    -n.north_m,
+                    (vt, h.0, h.1),
+                    n.pressure_deficit_pa,
+                    n.rmax_m,
+                    n.holland_b,
+                )
+            }
+        };
         let r = (sx * sx + sy * sy).sqrt();
         if r < 1.0 {
             return (0.0, 0.0);
         }
-        let vg = holland_gradient_wind(
-            r,
-            storm.rmax_m,
-            storm.holland_b,
-            storm.pressure_deficit_pa,
-            self.air_density,
-            track.coriolis,
-        );
+        let vg = holland_gradient_wind(r, rmax, b, dp, self.air_density, track.coriolis);
         let vs = self.surface_ratio * vg;
         let (rx, ry) = (sx / r, sy / r);
         // Cyclonic tangential direction: ẑ × r̂ (counter-clockwise) in the north.
         let (tx, ty) = (-ry * track.sign, rx * track.sign);
-        let alpha_deg = self.inflow.angle_deg(r, storm.rmax_m);
+        let alpha_deg = self.inflow.angle_deg(r, rmax);
         if alpha_deg != track.inflow.0 {
             let (sin, cos) = alpha_deg.to_radians().sin_cos();
             track.inflow = (alpha_deg, cos, sin);
         }
         let (_, cos_a, sin_a) = track.inflow;
         let (ex, ey) = (cos_a * tx - sin_a * rx, cos_a * ty - sin_a * ry);
-        let a = self.asymmetry.fraction(r, storm.rmax_m) * vt;
+        // Phadke's translation term along the centre's velocity V_t ĥ.
+        let a = self.asymmetry.fraction(r, rmax) * vt;
         (vs * ex + a * hx, vs * ey + a * hy)
     }
 
@@ -623,6 +656,7 @@ mod tests {
             translation_speed_mps: 6.0,
             heading_deg: 330.0,
             closest_approach_m: 25e3,
+            track: None,
         }
     }
 

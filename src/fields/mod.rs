@@ -11,6 +11,7 @@
 //! * [`stationary`]: the stationary u, w field along the deck (everyday wind).
 //! * [`evolutionary`]: the non-stationary field of a hurricane passage, S(n, t) = S(n; Ū(t)).
 //! * [`hurricane`]: Holland (1980) storm passing the site → Ū(t), θ(t) at deck height.
+//! * [`recorded_track`]: a replayed storm's recorded track, interpolated in time.
 //! * [`boundary_layer`]: roughness by upwind sector and the turbulence intensity of a passage.
 //! * [`everyday`]: the everyday wind climate (Weibull by direction sector).
 //! * [`road`]: road roughness profiles (both wheel tracks), fault, Paterson deterioration.
@@ -31,6 +32,7 @@ pub mod csd;
 pub mod everyday;
 pub mod evolutionary;
 pub mod hurricane;
+pub mod recorded_track;
 pub mod road;
 pub mod spectra;
 pub mod stationary;

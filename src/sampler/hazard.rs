@@ -39,6 +39,7 @@ use super::climate::ClimateTrend;
 use super::hurdat2_site::SiteStormModel;
 use crate::fields::FieldError;
 use crate::fields::hurricane::{PassageModel, Storm, holland_b_powell, willoughby_rmax_km};
+use crate::fields::recorded_track::RecordedTrack;
 use rand::{Rng, RngExt};
 use rand_distr::{Distribution, StandardNormal};
 use std::sync::Arc;
@@ -107,11 +108,13 @@ pub enum StormModel {
     /// Historical replay (issue #17): every recorded hurricane passage of the seasons
     /// `seasons` = (first, last) once, in the service year of its season's place (season
     /// first + y is service year y; the study resolver makes the seasons as many as the service
-    /// life's years), each with its recorded parameters at closest approach
-    /// ([`SiteStormModel::historical`]) on a straight track through it. The same history in
-    /// every realisation: the storms draw nothing.
+    /// life's years), along its recorded track (`tracks[i]` for `site.storms[i]`,
+    /// [`super::recorded_tracks`]), with its recorded parameters at closest approach
+    /// ([`SiteStormModel::historical`]) as the event's. The same history in every realisation:
+    /// the storms draw nothing.
     Hurdat2Replay {
         site: Arc<SiteStormModel>,
+        tracks: Vec<Arc<RecordedTrack>>,
         seasons: (i32, i32),
     },
 }
@@ -133,6 +136,20 @@ impl StormModel {
             Self::Hurdat2Site(site) | Self::Hurdat2Replay { site, .. } => Some(site),
         }
     }
+}
+
+/// Historical storm `i` of a replay as the event of service year `year`: its parameters at
+/// closest approach, on its recorded track.
+fn replayed(
+    site: &SiteStormModel,
+    tracks: &[Arc<RecordedTrack>],
+    i: usize,
+    year: u32,
+    passage: &PassageModel,
+) -> StormEvent {
+    let mut e = site.historical(i, year, passage);
+    e.storm.track = tracks.get(i).cloned();
+    e
 }
 
 /// The hazard model of a site.
@@ -164,7 +181,7 @@ pub struct HazardModel {
 }
 
 /// One storm that reaches the site.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct StormEvent {
     /// Year of the service life (0-based).
     pub year: u32,
@@ -295,7 +312,12 @@ impl HazardModel {
     /// The recorded storms of service year `year` of a replay (season first + `year`),
     /// in the record's order; none for another model.
     fn replay_year(&self, year: u32, mut each: impl FnMut(StormEvent)) {
-        let StormModel::Hurdat2Replay { site, seasons } = &self.storms else {
+        let StormModel::Hurdat2Replay {
+            site,
+            tracks,
+            seasons,
+        } = &self.storms
+        else {
             return;
         };
         let season = i64::from(seasons.0) + i64::from(year);
@@ -304,7 +326,7 @@ impl HazardModel {
         }
         for (i, s) in site.storms.iter().enumerate() {
             if i64::from(s.year) == season {
-                each(site.historical(i, year, &self.passage));
+                each(replayed(site, tracks, i, year, &self.passage));
             }
         }
     }
@@ -316,13 +338,14 @@ impl HazardModel {
         match &self.storms {
             StormModel::NoaaRates => self.draw_noaa(year, s, rng),
             StormModel::Hurdat2Site(site) => site.draw(year, s, &self.passage, rng),
-            StormModel::Hurdat2Replay { site, .. } => {
+            StormModel::Hurdat2Replay { site, tracks, .. } => {
                 let u: f64 = rng.random();
                 for _ in 0..6 {
                     let _: f64 = StandardNormal.sample(rng);
                 }
                 let n = site.storms.len();
-                site.historical(((u * n as f64) as usize).min(n - 1), year, &self.passage)
+                let i = ((u * n as f64) as usize).min(n - 1);
+                replayed(site, tracks, i, year, &self.passage)
             }
         }
     }
@@ -386,6 +409,7 @@ impl HazardModel {
                 translation_speed_mps: vt,
                 heading_deg: heading,
                 closest_approach_m: d,
+                track: None,
             },
         }
     }

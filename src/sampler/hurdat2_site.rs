@@ -53,6 +53,23 @@ pub const HURRICANE_FLOOR_KT: f64 = 64.0;
 /// Residual standard deviation of ln R_max about Vickery & Wadhera (2008) eq. 11 (*recalled*).
 pub const VW2008_RMAX_SIGMA_LN: f64 = 0.448;
 
+/// Δp (Pa) of a storm whose record gives its wind but not its pressure (module doc): the
+/// `noaa_rates` chain, R_max of Willoughby, Darling & Rahn (2006) eq. 7a from the gradient peak,
+/// B of [`holland_b_powell`] clamped to `holland_b_range`, then Δp from the Holland peak.
+pub fn pressure_deficit_from_wind(
+    passage: &PassageModel,
+    peak_mps: f64,
+    vt_mps: f64,
+    latitude_deg: f64,
+    holland_b_range: (f64, f64),
+) -> f64 {
+    let vg = passage.gradient_peak(peak_mps, 1.0, vt_mps);
+    let rmax_m = 1e3 * willoughby_rmax_km(vg, latitude_deg);
+    let b =
+        holland_b_powell(rmax_m / 1e3, latitude_deg).clamp(holland_b_range.0, holland_b_range.1);
+    passage.pressure_deficit_for(peak_mps, rmax_m, b, vt_mps)
+}
+
 /// Median R_max (km) of Vickery & Wadhera (2008) eq. 11: exp(3.015 − 6.291·10⁻⁵ Δp² + 0.0337 ψ),
 /// Δp in hPa, ψ the storm's latitude (degrees).
 pub fn vickery_wadhera_rmax_km(pressure_deficit_hpa: f64, latitude_deg: f64) -> f64 {
@@ -189,10 +206,7 @@ impl SiteStormModel {
                 Some(dp) => 100.0 * dp,
                 None => {
                     pressure_from_wind += 1;
-                    let vg = passage.gradient_peak(peak, 1.0, vt);
-                    let rmax_m = 1e3 * willoughby_rmax_km(vg, p.lat_deg);
-                    let b = holland_b_powell(rmax_m / 1e3, p.lat_deg).clamp(b0, b1);
-                    passage.pressure_deficit_for(peak, rmax_m, b, vt)
+                    pressure_deficit_from_wind(passage, peak, vt, p.lat_deg, (b0, b1))
                 }
             };
             let (rmax_m, rmax_recorded) = match p.rmax_m.filter(|&r| r > 0.0) {
@@ -263,7 +277,7 @@ impl SiteStormModel {
 
     /// (B, Δp) for a peak V_p, deficit Δp, V_t and R_max (module doc), and whether B was
     /// clamped to the range.
-    fn holland(
+    pub(crate) fn holland(
         &self,
         dp_pa: f64,
         peak_mps: f64,
@@ -322,6 +336,7 @@ impl SiteStormModel {
                 translation_speed_mps: vt_mps,
                 heading_deg,
                 closest_approach_m: d_m,
+                track: None,
             },
         }
     }
@@ -390,7 +405,7 @@ impl SiteStormModel {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     use crate::fields::hurricane::{Asymmetry, Inflow};
@@ -401,7 +416,7 @@ mod tests {
     use std::sync::Arc;
 
     /// The Luling passage model of studies/luling.toml ([site], [hurricanes] conversions).
-    fn luling_passage() -> PassageModel {
+    pub(crate) fn luling_passage() -> PassageModel {
         PassageModel {
             latitude_deg: 29.93,
             air_density: 1.15,
@@ -545,8 +560,10 @@ mod tests {
         let StormModel::Hurdat2Site(site) = hazard.storms.clone() else {
             unreachable!()
         };
+        // Without tracks the replayed storms are the straight-track `historical` ones.
         hazard.storms = StormModel::Hurdat2Replay {
             site: Arc::clone(&site),
+            tracks: Vec::new(),
             seasons: (1926, 2025),
         };
         let expected = passages.iter().filter(|p| p.year >= 1926).count();

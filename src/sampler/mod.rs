@@ -11,6 +11,7 @@ pub mod dist;
 pub mod hazard;
 pub mod hurdat2;
 pub mod hurdat2_site;
+pub mod recorded_tracks;
 pub mod resistance;
 pub mod return_period;
 pub mod site_hazard;

@@ -135,10 +135,12 @@ impl Scene {
                     ),
                     crate::sampler::hazard::StormModel::Hurdat2Replay {
                         site,
+                        tracks,
                         seasons: (first, last),
                     } => format!(
-                        "historical replay of the seasons {first}–{last} (hurdat2_replay): {} HURDAT2 passages, each once with its recorded parameters at closest approach on a straight track through it ({} pressures from the wind, {} B clamped)",
+                        "historical replay of the seasons {first}–{last} (hurdat2_replay): {} HURDAT2 passages, each once along its recorded track ({} fixes in all, interpolated in time), with its recorded parameters at closest approach ({} pressures from the wind, {} B clamped)",
                         site.storms.len(),
+                        tracks.iter().map(|t| t.nodes().len()).sum::<usize>(),
                         site.pressure_from_wind,
                         site.b_clamped
                     ),

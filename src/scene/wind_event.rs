@@ -4,8 +4,8 @@
 //!
 //! * **Hurricane** ([`hurricane_event`]): a storm given that a storm occurs (stream `(seed, 0,
 //!   HurricaneHazard, 0)`) or a recorded one (resolved by [`crate::study::wind_plan`]: its parameters at its closest
-//!   approach to the site, `hazard`'s kernel centre, [`crate::sampler::hurdat2_site`], on a
-//!   straight track through that closest approach); its passage Ū(t), θ(t) at deck height over
+//!   approach to the site, `hazard`'s kernel centre, [`crate::sampler::hurdat2_site`], along
+//!   its recorded track, [`crate::sampler::recorded_tracks`]); its passage Ū(t), θ(t) at deck height over
 //!   the study's window (`[hurricanes] window`: `passage_duration_h` centred on closest
 //!   approach, or set by the wind as a run sets it, from the first to the last time Ū reaches
 //!   `window_threshold_mps`; a storm that never reaches it is refused), and the non-stationary u, w at every deck point from the

@@ -594,7 +594,14 @@ pub fn resolve_site_storms(
     passage: &PassageModel,
     holland_b_range: (f64, f64),
     ctx: &Ctx,
-) -> Result<(f64, crate::sampler::hurdat2_site::SiteStormModel), StudyError> {
+) -> Result<
+    (
+        f64,
+        crate::sampler::hurdat2_site::SiteStormModel,
+        Vec<crate::sampler::hurdat2::Storm>,
+    ),
+    StudyError,
+> {
     use crate::sampler::hurdat2_site::{SiteStormModel, VW2008_RMAX_SIGMA_LN};
     use crate::sampler::site_hazard::{AMBIENT_PRESSURE_HPA, passages_within};
     let (storms, source) = load_site_record(settings, ctx)?;
@@ -628,7 +635,46 @@ pub fn resolve_site_storms(
     )
     .ok_or_else(none)?;
     let rate = model.storms.len() as f64 / f64::from(last - first + 1);
-    Ok((rate, model))
+    Ok((rate, model, storms))
+}
+
+/// The recorded track of every storm of a replay's site model, in its order
+/// ([`crate::sampler::recorded_tracks`]).
+fn replay_tracks(
+    model: &crate::sampler::hurdat2_site::SiteStormModel,
+    record: &[crate::sampler::hurdat2::Storm],
+    settings: &SiteRecordSettings,
+    passage: &PassageModel,
+    ctx: &Ctx,
+) -> Result<Vec<std::sync::Arc<crate::fields::recorded_track::RecordedTrack>>, StudyError> {
+    model
+        .storms
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            let storm = record.iter().find(|r| r.id == s.storm_id).ok_or_else(|| {
+                ctx.at("hurricanes").at("model").inconsistent(format!(
+                    "the replayed storm {} is not in the record",
+                    s.storm_id
+                ))
+            })?;
+            crate::sampler::recorded_tracks::recorded_track(
+                model,
+                i,
+                storm,
+                settings.latitude_deg,
+                settings.longitude_deg,
+                passage,
+            )
+            .map(std::sync::Arc::new)
+            .map_err(|e| {
+                ctx.at("hurricanes").at("model").inconsistent(format!(
+                    "the recorded track of {} could not be built: {e}",
+                    s.storm_id
+                ))
+            })
+        })
+        .collect()
 }
 
 /// The resolved road settings.
@@ -1088,7 +1134,7 @@ pub fn resolve_hurricanes(
         }
         "hurdat2_site" => {
             let settings = record_settings(Some(raw), site, ctx)?;
-            let (rate, model) = resolve_site_storms(&settings, &passage, (b_min, b_max), ctx)?;
+            let (rate, model, _) = resolve_site_storms(&settings, &passage, (b_min, b_max), ctx)?;
             (
                 StormModel::Hurdat2Site(std::sync::Arc::new(model)),
                 rate,
@@ -1097,10 +1143,13 @@ pub fn resolve_hurricanes(
         }
         "hurdat2_replay" => {
             let settings = record_settings(Some(raw), site, ctx)?;
-            let (rate, model) = resolve_site_storms(&settings, &passage, (b_min, b_max), ctx)?;
+            let (rate, model, record) =
+                resolve_site_storms(&settings, &passage, (b_min, b_max), ctx)?;
+            let tracks = replay_tracks(&model, &record, &settings, &passage, ctx)?;
             (
                 StormModel::Hurdat2Replay {
                     site: std::sync::Arc::new(model),
+                    tracks,
                     seasons: settings.period,
                 },
                 rate,

@@ -117,7 +117,8 @@ pub fn section_toml<T: serde::Serialize>(name: &str, section: &T) -> String {
 }
 
 /// The recorded storm `id` at its closest approach to the site (`hazard`'s kernel centre,
-/// [`crate::sampler::hurdat2_site`]), on a straight track through that closest approach. An id
+/// [`crate::sampler::hurdat2_site`]), along its recorded track
+/// ([`crate::sampler::recorded_tracks`]). An id
 /// not in the record, or a storm whose record does not give its wind and motion there, is bad
 /// input naming `--storm`.
 fn recorded_storm(
@@ -164,8 +165,24 @@ fn recorded_storm(
     })?;
     let mut event = model.historical(0, 0, &h.hazard.passage);
     event.category = p.category.unwrap_or(0);
+    let track = crate::sampler::recorded_tracks::recorded_track(
+        &model,
+        0,
+        storm,
+        settings.latitude_deg,
+        settings.longitude_deg,
+        &h.hazard.passage,
+    )
+    .map_err(|e| {
+        invalid(format!(
+            "a storm whose recorded track can be followed ({e})"
+        ))
+    })?;
+    let fixes = track.nodes().len();
+    event.storm.track = Some(std::sync::Arc::new(track));
     let label = format!(
-        "{} {} ({}), {:.1} km from the site at closest approach{}",
+        "{} {} ({}), {:.1} km from the site at closest approach, along its recorded track \
+         ({fixes} fixes){}",
         storm.name,
         storm.year,
         storm.id,

@@ -473,6 +473,7 @@ fn passage_damage_converged_at_default_step() {
         translation_speed_mps: 6.0,
         heading_deg: 0.0,
         closest_approach_m: 5e3,
+        track: None,
     };
     let dt = 0.25;
     let passage = model.passage(&storm, 8.0 * 3600.0, dt).unwrap();

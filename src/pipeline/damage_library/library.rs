@@ -444,24 +444,34 @@ impl Samples {
         reference: &[crate::fatigue::sn::SnCurve],
         progress: &(dyn Fn(u64) + Sync),
         note: &dyn Fn(FillRound<'_>),
+        presence_started: &dyn Fn(u64),
         interrupt: &super::runner::Interrupt,
     ) -> Result<(Self, FillOutcome)> {
         let (mut samples, outcome) = Self::simulate_cells(
             simulator, layout, settings, seeds, fill, reference, progress, note, interrupt,
         )?;
-        samples.extend_presence(simulator, layout, seeds, progress, interrupt)?;
+        samples.extend_presence(
+            simulator,
+            layout,
+            seeds,
+            progress,
+            presence_started,
+            interrupt,
+        )?;
         Ok((samples, outcome))
     }
 
     /// The windows of every multiple-presence cell (`layout.presence`), in parallel, collected
     /// in order: cell k's window j from the stream (seed, C + B + k, ConditionCell, j), C
-    /// crossing cells and B wind bins before it.
+    /// crossing cells and B wind bins before it. `started` is told how many windows are to be
+    /// simulated before the first (for a progress bar of their own); `progress` counts each.
     fn extend_presence(
         &mut self,
         simulator: &dyn Simulator,
         layout: &Layout,
         seeds: Seeds,
         progress: &(dyn Fn(u64) + Sync),
+        started: &dyn Fn(u64),
         interrupt: &super::runner::Interrupt,
     ) -> Result<()> {
         let Some(p) = &layout.presence else {
@@ -477,6 +487,9 @@ impl Samples {
                 (self.presence[k].len() as u64..u64::from(p.windows)).map(move |j| (k, j))
             })
             .collect();
+        if !jobs.is_empty() {
+            started(jobs.len() as u64);
+        }
         let new: Vec<PresenceSample> = jobs
             .par_iter()
             .map(|&(k, j)| {
@@ -720,6 +733,7 @@ impl Library {
             reference,
             progress,
             &|_: FillRound<'_>| {},
+            &|_| {},
             &Default::default(),
         )?;
         Ok((
@@ -1543,6 +1557,7 @@ mod tests {
                     std::slice::from_ref(&curve),
                     &|_| {},
                     &|_: FillRound<'_>| {},
+                    &|_| {},
                     &Default::default(),
                 )
                 .unwrap()

@@ -725,7 +725,7 @@ impl<'a> PhysicsModel<'a> {
         for (k, event) in events.iter().enumerate() {
             let adt = plan.traffic.adtt_at(&traffic, f64::from(event.year) + 0.5);
             let (damage, response, hours, peak) = self.storm(index, k as u64, event, adt)?;
-            rows.push((*event, response, hours, peak));
+            rows.push((event.clone(), response, hours, peak));
             storms.push(damage);
         }
 

@@ -2193,7 +2193,7 @@ pub static TABLES: &[Table] = &[
                 "string",
                 "\"noaa_rates\"",
                 "\"noaa_rates\", \"hurdat2_site\", \"hurdat2_replay\"",
-                "Storm model: the seed paper's NOAA rate, category shares and regressions; the rate and storms resampled from the HURDAT2 record's passages within `record_radius_km`; or the historical replay of those passages, each once in the service year of its season (`record_period` then spans the service life's years; the same history in every realisation).",
+                "Storm model: the seed paper's NOAA rate, category shares and regressions; the rate and storms resampled from the HURDAT2 record's passages within `record_radius_km`; or the historical replay of those passages, each once in the service year of its season along its recorded track (`record_period` then spans the service life's years; the same history in every realisation).",
                 "METHOD.md §6",
             ),
             key(
