@@ -201,3 +201,58 @@ fn check_prints_the_rule_and_a_conflict_exits_2() {
         Some(2)
     );
 }
+
+/// The sensitivity table judges the same exposure under each tail rule, the multiple-presence
+/// increment included (issue #16). Reference: the same run without it. The presence windows
+/// draw from streams of their own and the library's filling is judged on the crossing and wind
+/// cells only, so on the quick study (16 realisations, same seed) switching `[library]
+/// multiple_presence` on changes the everyday exposure by the increment alone (+4 % of the
+/// mean damage, README): every row of the table must move with it, the used rule's and the
+/// others'. Before 2026-12-25 the rows of the other rules left the increment out and stayed
+/// equal bit for bit.
+#[test]
+fn sensitivity_rows_carry_the_multiple_presence_increment() {
+    let run_quick = |name: &str, presence: bool| {
+        let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
+        let _ = std::fs::remove_dir_all(&out);
+        let flag = format!("library.multiple_presence={presence}");
+        let o = stormlife(&[
+            "run",
+            "studies/quick.toml",
+            "--realisations",
+            "16",
+            "--quiet",
+            "--no-library-cache",
+            "--set",
+            &flag,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let mut rows = Vec::new();
+        for b in read(&out.join("sn_tail_sensitivity.parquet")) {
+            let used = b.column_by_name("used").unwrap().as_boolean().clone();
+            let (rule, d) = (
+                strings(&b, "tail_rule"),
+                floats(&b, "mean_damage_at_horizon"),
+            );
+            for i in 0..b.num_rows() {
+                rows.push((rule[i].clone(), d[i], used.value(i)));
+            }
+        }
+        rows
+    };
+    let off = run_quick("presence_tail_off", false);
+    let on = run_quick("presence_tail_on", true);
+    assert_eq!(off.len(), 3);
+    for (a, b) in off.iter().zip(&on) {
+        assert_eq!((&a.0, a.2), (&b.0, b.2));
+        assert!(
+            b.1 > a.1,
+            "{}: {} with presence vs {} without",
+            a.0,
+            b.1,
+            a.1
+        );
+    }
+}

@@ -192,6 +192,9 @@ struct TailAlt {
     crossing: Vec<Vec<(ScaledDamage, ScaledDamage)>>,
     /// `[stage]`.
     wind_hour: Vec<ScaledDamage>,
+    /// `[presence cell][stage]`: the multiple-presence increment's (together, alone) hour
+    /// (empty without multiple presence).
+    presence: Vec<Vec<(ScaledDamage, ScaledDamage)>>,
     conditional: ConditionalModel,
     factors: Vec<f64>,
 }
@@ -204,6 +207,7 @@ struct TailLoad<'m> {
     road_by_year: &'m [usize],
     crossings: &'m [f64],
     hours: &'m [f64],
+    presence_hours: &'m [Vec<f64>],
     storms: &'m [StormDamage],
 }
 
@@ -211,7 +215,20 @@ impl AnnualLoad for TailLoad<'_> {
     fn damage(&self, year: u32, k: f64, stage: usize) -> f64 {
         let y = year as usize - 1;
         let (plus, minus) = &self.alt.crossing[self.road_by_year[y]][stage];
-        let mut total = self.crossings[y] * (plus.damage(k) - minus.damage(k)).max(0.0);
+        // The multiple-presence increment as in [`Load`], under this rule's curves.
+        let presence: f64 = self.presence_hours.get(y).map_or(0.0, |hours| {
+            hours
+                .iter()
+                .zip(&self.alt.presence)
+                .filter(|(h, _)| **h > 0.0)
+                .map(|(h, cell)| {
+                    let (plus, minus) = &cell[stage];
+                    h * (plus.damage(k) - minus.damage(k))
+                })
+                .sum()
+        });
+        let mut total =
+            (self.crossings[y] * (plus.damage(k) - minus.damage(k)).max(0.0) + presence).max(0.0);
         total += self.hours[y] * self.alt.wind_hour[stage].damage(k);
         total += self
             .storms
@@ -545,6 +562,21 @@ impl<'a> PhysicsModel<'a> {
                                 wind_hour: stages
                                     .iter()
                                     .map(|c| ScaledDamage::new(&hour[0], c))
+                                    .collect(),
+                                presence: library
+                                    .presence
+                                    .iter()
+                                    .map(|cell| {
+                                        stages
+                                            .iter()
+                                            .map(|c| {
+                                                (
+                                                    ScaledDamage::new(&cell.together[0], c),
+                                                    ScaledDamage::new(&cell.alone[0], c),
+                                                )
+                                            })
+                                            .collect()
+                                    })
                                     .collect(),
                                 factors: conditional.stress_factors(),
                                 conditional,
@@ -890,6 +922,7 @@ impl<'a> PhysicsModel<'a> {
                         road_by_year: &self.road_by_year,
                         crossings: &crossings,
                         hours: &hours,
+                        presence_hours: &presence_hours,
                         storms: &storms,
                     };
                     let r = &resistance[0];
