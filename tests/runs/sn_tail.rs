@@ -38,18 +38,8 @@ struct Run {
     stdout: String,
 }
 
-fn run(study: &Path, name: &str) -> Run {
-    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&out);
-    let o = stormlife(&[
-        "run",
-        study.to_str().unwrap(),
-        "--realisations",
-        &N.to_string(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+/// (rule, mean damage, pf, pf_se, used) per row of a run's `sn_tail_sensitivity.parquet`.
+fn sensitivity_rows(out: &Path) -> Vec<(String, f64, f64, f64, bool)> {
     let mut rows = Vec::new();
     for b in read(&out.join("sn_tail_sensitivity.parquet")) {
         let used = b.column_by_name("used").unwrap().as_boolean().clone();
@@ -63,6 +53,22 @@ fn run(study: &Path, name: &str) -> Run {
             rows.push((rule[i].clone(), d[i], p[i], se[i], used.value(i)));
         }
     }
+    rows
+}
+
+fn run(study: &Path, name: &str) -> Run {
+    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&out);
+    let o = stormlife(&[
+        "run",
+        study.to_str().unwrap(),
+        "--realisations",
+        &N.to_string(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rows = sensitivity_rows(&out);
     let mut own_pf = None;
     let mut last_year = 0;
     for b in read(&out.join("reliability.parquet")) {
@@ -229,24 +235,13 @@ fn sensitivity_rows_carry_the_multiple_presence_increment() {
             out.to_str().unwrap(),
         ]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        let mut rows = Vec::new();
-        for b in read(&out.join("sn_tail_sensitivity.parquet")) {
-            let used = b.column_by_name("used").unwrap().as_boolean().clone();
-            let (rule, d) = (
-                strings(&b, "tail_rule"),
-                floats(&b, "mean_damage_at_horizon"),
-            );
-            for i in 0..b.num_rows() {
-                rows.push((rule[i].clone(), d[i], used.value(i)));
-            }
-        }
-        rows
+        sensitivity_rows(&out)
     };
     let off = run_quick("presence_tail_off", false);
     let on = run_quick("presence_tail_on", true);
     assert_eq!(off.len(), 3);
     for (a, b) in off.iter().zip(&on) {
-        assert_eq!((&a.0, a.2), (&b.0, b.2));
+        assert_eq!((&a.0, a.4), (&b.0, b.4));
         assert!(
             b.1 > a.1,
             "{}: {} with presence vs {} without",

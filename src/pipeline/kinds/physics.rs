@@ -216,17 +216,11 @@ impl AnnualLoad for TailLoad<'_> {
         let y = year as usize - 1;
         let (plus, minus) = &self.alt.crossing[self.road_by_year[y]][stage];
         // The multiple-presence increment as in [`Load`], under this rule's curves.
-        let presence: f64 = self.presence_hours.get(y).map_or(0.0, |hours| {
-            hours
-                .iter()
-                .zip(&self.alt.presence)
-                .filter(|(h, _)| **h > 0.0)
-                .map(|(h, cell)| {
-                    let (plus, minus) = &cell[stage];
-                    h * (plus.damage(k) - minus.damage(k))
-                })
-                .sum()
-        });
+        let presence = presence_increment(
+            self.presence_hours.get(y),
+            self.alt.presence.iter().map(|cell| &cell[stage]),
+            k,
+        );
         let mut total =
             (self.crossings[y] * (plus.damage(k) - minus.damage(k)).max(0.0) + presence).max(0.0);
         total += self.hours[y] * self.alt.wind_hour[stage].damage(k);
@@ -241,6 +235,24 @@ impl AnnualLoad for TailLoad<'_> {
             .sum::<f64>();
         total
     }
+}
+
+/// The multiple-presence increment of a year (presence module, METHOD.md §10.6): Σ over the
+/// cells of the year's hours at the cell times its (together − alone) damage per hour at
+/// stress factor `k`; signed. `hours`: the year's hours per cell (None: no multiple presence).
+fn presence_increment<'a>(
+    hours: Option<&Vec<f64>>,
+    cells: impl Iterator<Item = &'a (ScaledDamage, ScaledDamage)>,
+    k: f64,
+) -> f64 {
+    hours.map_or(0.0, |hours| {
+        hours
+            .iter()
+            .zip(cells)
+            .filter(|(h, _)| **h > 0.0)
+            .map(|(h, (plus, minus))| h * (plus.damage(k) - minus.damage(k)))
+            .sum()
+    })
 }
 
 /// A storm as the damage paths see it: per detail and stage, plus and minus damage functions
@@ -404,17 +416,14 @@ impl AnnualLoad for Load<'_> {
             };
             // The multiple-presence increment of the year's hours (presence module): signed,
             // the year's traffic damage kept non-negative.
-            let presence: f64 = self.presence_hours.get(y).map_or(0.0, |hours| {
-                hours
+            let presence = presence_increment(
+                self.presence_hours.get(y),
+                self.everyday
+                    .presence
                     .iter()
-                    .zip(&self.everyday.presence)
-                    .filter(|(h, _)| **h > 0.0)
-                    .map(|(h, cell)| {
-                        let (plus, minus) = &cell[self.detail][stage];
-                        h * (plus.damage(k) - minus.damage(k))
-                    })
-                    .sum()
-            });
+                    .map(|cell| &cell[self.detail][stage]),
+                k,
+            );
             total += self.everyday_scale * (self.crossings[y] * per + presence).max(0.0);
         }
         if with_wind {
