@@ -128,14 +128,6 @@ impl StormModel {
             Self::Hurdat2Replay { .. } => "hurdat2_replay",
         }
     }
-
-    /// The record's passages behind the model (`None`: `noaa_rates`).
-    pub fn site(&self) -> Option<&SiteStormModel> {
-        match self {
-            Self::NoaaRates => None,
-            Self::Hurdat2Site(site) | Self::Hurdat2Replay { site, .. } => Some(site),
-        }
-    }
 }
 
 /// Historical storm `i` of a replay as the event of service year `year`: its parameters at
