@@ -2,6 +2,7 @@
 //! strength (METHOD.md §8, §9).
 
 pub mod corrosion;
+pub mod damage_table;
 pub mod histogram;
 pub mod miner;
 pub mod rainflow;

@@ -261,7 +261,7 @@ impl ScaledDamages {
 }
 
 /// P_m[i] = Σ_{b<i} n_b S_b^m, i = 0..=bins.
-fn prefix_sums(spectrum: &Spectrum, m: f64) -> Vec<f64> {
+pub(super) fn prefix_sums(spectrum: &Spectrum, m: f64) -> Vec<f64> {
     let mut prefix = Vec::with_capacity(spectrum.bins() + 1);
     let mut acc = 0.0;
     prefix.push(0.0);
@@ -297,7 +297,7 @@ impl Hint {
 /// k^m, by multiplication for the S-N slopes 3 and 5 (every curve of [`SnCurve`] has them:
 /// two or three roundings, a relative error below 4e-16, against `powf`'s cost of a
 /// logarithm and an exponential; issue #20), by `powf` for any other slope.
-fn power(k: f64, m: f64) -> f64 {
+pub(super) fn power(k: f64, m: f64) -> f64 {
     if m == 3.0 {
         k * k * k
     } else if m == 5.0 {

@@ -1,7 +1,8 @@
 //! Loads of a realisation as annual Miner damage functions of the stress factor.
 
 use super::path::YearState;
-use crate::fatigue::spectrum::{Hint, ScaledDamages};
+use crate::fatigue::damage_table::{DamageTable, IntervalHint};
+use crate::fatigue::spectrum::Hint;
 
 /// Nominal Miner damage (design S-N curve of the given stage) that the loads of year `year`
 /// (1-based) cause when every stress range is multiplied by `k`.
@@ -21,13 +22,13 @@ pub trait AnnualLoad {
 #[derive(Debug, Clone)]
 pub struct TruckSpectra {
     /// `per_stage[stage]`: one passage of the mix under the stage's curves.
-    pub per_stage: Vec<ScaledDamages>,
+    pub per_stage: Vec<DamageTable>,
 }
 
 impl TruckSpectra {
     /// The curves judged at every stage.
     pub fn curves(&self) -> usize {
-        self.per_stage.first().map_or(0, ScaledDamages::curves)
+        self.per_stage.first().map_or(0, DamageTable::curves)
     }
 
     /// Cumulative nominal damage paths at several stress factors under every curve at once:
@@ -43,32 +44,42 @@ impl TruckSpectra {
         states: &[YearState],
         passages: &[f64],
         factors: &[f64],
-        hints: &mut [Hint],
+        hints: &mut [IntervalHint],
         out: &mut [f64],
     ) {
         let (f, c) = (factors.len(), self.curves());
         let hints = &mut hints[..f];
-        hints.fill(Hint::default());
+        hints.fill(0);
         let width = f * c;
+        if width == 0 {
+            return;
+        }
+        let out = &mut out[..states.len() * width];
         for (y, (state, &n)) in states.iter().zip(passages).enumerate() {
             let judged = &self.per_stage[state.stage];
             let (done, rest) = out.split_at_mut(y * width);
             let row = &mut rest[..width];
-            let before = y.checked_sub(1).map(|p| &done[p * width..]);
-            for (j, (&e, hint)) in factors.iter().zip(hints.iter_mut()).enumerate() {
-                let cells = &mut row[j * c..(j + 1) * c];
-                judged.damage_hinted(e * state.amplification, hint, cells);
-                for (i, cell) in cells.iter_mut().enumerate() {
-                    let previous = before.map_or(0.0, |b| b[j * c + i]);
-                    *cell = previous + n * *cell;
+            for ((&e, hint), cells) in factors
+                .iter()
+                .zip(hints.iter_mut())
+                .zip(row.chunks_exact_mut(c))
+            {
+                judged.damage(e * state.amplification, hint, cells);
+            }
+            match y.checked_sub(1) {
+                Some(p) => {
+                    for (cell, &previous) in row.iter_mut().zip(&done[p * width..]) {
+                        *cell = previous + n * *cell;
+                    }
                 }
+                None => row.iter_mut().for_each(|cell| *cell = 0.0 + n * *cell),
             }
         }
     }
 
     /// The damage of one passage at stress factor `k` under curve `curve` of S-N stage `stage`
     /// (the term [`Self::paths`] adds, to the bit).
-    pub fn per_passage(&self, k: f64, stage: usize, curve: usize, hint: &mut Hint) -> f64 {
+    pub fn per_passage(&self, k: f64, stage: usize, curve: usize, hint: &mut IntervalHint) -> f64 {
         self.per_stage[stage].damage_one(k, hint, curve)
     }
 }
@@ -87,13 +98,13 @@ mod tests {
     fn paths_are_running_sums_of_the_years_damage() {
         let spectrum =
             Spectrum::from_pairs((1..60).map(|i| (1.3 * f64::from(i), 4.0 / f64::from(i))));
-        let stages: Vec<ScaledDamages> = ["aashto:C'", "aashto:D"]
+        let stages: Vec<DamageTable> = ["aashto:C'", "aashto:D"]
             .iter()
             .map(|c| {
                 let base = SnCurve::parse(c).unwrap();
                 let curves: Vec<SnCurve> =
                     TailRule::ALL.iter().map(|&t| base.with_tail(t)).collect();
-                ScaledDamages::new(&spectrum, &curves)
+                DamageTable::new(&spectrum, &curves)
             })
             .collect();
         let spectra = TruckSpectra { per_stage: stages };
@@ -106,13 +117,13 @@ mod tests {
             .collect();
         let passages: Vec<f64> = (0..40).map(|y| 1.0e5 + 500.0 * f64::from(y)).collect();
         let factors = [0.7, 1.0, 1.45];
-        let mut hints = [Hint::default(); 3];
+        let mut hints = [0; 3];
         let mut out = vec![0.0; 40 * 3 * 3];
         spectra.paths(&states, &passages, &factors, &mut hints, &mut out);
         for (j, &e) in factors.iter().enumerate() {
             for rule in 0..3 {
                 let mut total = 0.0;
-                let mut hint = Hint::default();
+                let mut hint = 0;
                 for (y, s) in states.iter().enumerate() {
                     let k = e * s.amplification;
                     total += passages[y] * spectra.per_passage(k, s.stage, rule, &mut hint);

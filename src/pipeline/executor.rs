@@ -10,6 +10,7 @@
 pub mod annual_summary;
 pub(in crate::pipeline) mod assemble;
 pub mod blocks;
+pub mod order_statistics;
 pub mod runner;
 pub(in crate::pipeline) mod tables;
 

@@ -1,13 +1,14 @@
 //! "Hot loops allocate nothing": a realisation's damage paths of the measured-spectrum study
 //! (`TruckSpectra::paths` over truck passages at several stress factors under every tail rule,
-//! the spectrum searches hinted year to year, issue #20) and a detail's state of a year
+//! the damage table's intervals found from the previous year's, issue #20) and a detail's state of a year
 //! (`Aged::state`) make no heap allocation.
 
 use crate::allocations;
 use stormlife::fatigue::corrosion::{CategoryMigration, Penetration};
+use stormlife::fatigue::damage_table::DamageTable;
 use stormlife::fatigue::sn::SnCurve;
 use stormlife::fatigue::sn::TailRule;
-use stormlife::fatigue::spectrum::{Hint, ScaledDamages, Spectrum};
+use stormlife::fatigue::spectrum::Spectrum;
 use stormlife::lifecycle::{Ageing, TruckSpectra, YearState};
 
 #[test]
@@ -17,7 +18,7 @@ fn a_damage_path_allocates_nothing() {
     let curve = SnCurve::parse("aashto:C'/slope5").unwrap();
     let curves: Vec<SnCurve> = TailRule::ALL.iter().map(|&t| curve.with_tail(t)).collect();
     let spectra = TruckSpectra {
-        per_stage: vec![ScaledDamages::new(&spectrum, &curves)],
+        per_stage: vec![DamageTable::new(&spectrum, &curves)],
     };
     let ageing = Ageing {
         section: None,
@@ -44,7 +45,7 @@ fn a_damage_path_allocates_nothing() {
         .collect();
     let passages = vec![2.5e5; 100];
     let factors = [0.8, 1.0, 1.3];
-    let mut hints = [Hint::default(); 3];
+    let mut hints = [0; 3];
     let mut out = vec![0.0; 100 * 3 * 3];
     let before = allocations();
     spectra.paths(&states, &passages, &factors, &mut hints, &mut out);

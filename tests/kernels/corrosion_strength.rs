@@ -12,8 +12,9 @@
 //! computations differ only in operation order).
 
 use stormlife::fatigue::corrosion::{CategoryMigration, Penetration, StrengthCurve};
+use stormlife::fatigue::damage_table::DamageTable;
 use stormlife::fatigue::sn::SnCurve;
-use stormlife::fatigue::spectrum::{Hint, ScaledDamage, ScaledDamages, Spectrum};
+use stormlife::fatigue::spectrum::{ScaledDamage, Spectrum};
 use stormlife::lifecycle::loads::TruckSpectra;
 use stormlife::lifecycle::{Ageing, YearState};
 
@@ -100,12 +101,12 @@ fn ageing_year_damage_is_the_lowered_curves_damage() {
     ageing.states(&penetration, years, &mut states);
     let spectrum = Spectrum::from_pairs(PAIRS);
     let spectra = TruckSpectra {
-        per_stage: vec![ScaledDamages::new(&spectrum, std::slice::from_ref(&curve))],
+        per_stage: vec![DamageTable::new(&spectrum, std::slice::from_ref(&curve))],
     };
     let passages: Vec<f64> = (0..years).map(|y| 1000.0 + 10.0 * f64::from(y)).collect();
     let e = 1.1;
     let mut path = vec![0.0; years as usize];
-    spectra.paths(&states, &passages, &[e], &mut [Hint::default()], &mut path);
+    spectra.paths(&states, &passages, &[e], &mut [0], &mut path);
     let mut before = 0.0;
     for (i, (state, d)) in states.iter().zip(&path).enumerate() {
         let gamma = strength.factor(penetration.depth_um(i as f64 + 0.5));

@@ -4,8 +4,9 @@
 use super::runner::{RealisationModel, StopRule, Table, TailSums};
 use super::tables::{self, ANNUAL_FILE, REALISATIONS_FILE};
 use crate::fatigue::corrosion::{CategoryMigration, Penetration};
+use crate::fatigue::damage_table::DamageTable;
 use crate::fatigue::sn::{SnCurve, TailRule};
-use crate::fatigue::spectrum::{Hint, ScaledDamages, Spectrum};
+use crate::fatigue::spectrum::Spectrum;
 use crate::lifecycle::path::{Life, life_to_horizon};
 use crate::lifecycle::{Ageing, ConditionalModel, EstimatorSums, TruckSpectra, YearState};
 use crate::random::{Purpose, Seeds};
@@ -63,7 +64,7 @@ impl Judged {
         let per_stage = (0..stages)
             .map(|s| {
                 let curves: Vec<SnCurve> = migrations.iter().map(|m| m.curve(s).clone()).collect();
-                ScaledDamages::new(&mix, &curves)
+                DamageTable::new(&mix, &curves)
             })
             .collect();
         let mut factors = vec![1.0];
@@ -108,7 +109,7 @@ impl Judged {
         let mut factors = self.factors.clone();
         factors[0] = e;
         let rules = self.spectra.curves();
-        let mut hints = vec![Hint::default(); factors.len()];
+        let mut hints = vec![0; factors.len()];
         let mut values = vec![0.0; states.len() * factors.len() * rules];
         self.spectra
             .paths(states, passages, &factors, &mut hints, &mut values);
@@ -235,7 +236,7 @@ impl<'a> MeasuredModel<'a> {
         // Past the service life the realisation's traffic carries on (growth and cap as the
         // study says) with the detail corroding on.
         let r = &resistance;
-        let mut hint = Hint::default();
+        let mut hint = 0;
         let life_y = life_to_horizon(
             &damage,
             r.sn_factor,
