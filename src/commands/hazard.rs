@@ -17,8 +17,8 @@
 //! period, `wind_10m_10min_mps` and `wind_10m_3s_gust_mps` in open terrain and
 //! `wind_deck_10min_mps` (conversions: `stormlife::sampler::return_period`); and
 //! `DIR/plots/return_period.svg` with the full simulated curves and the record's empirical
-//! points (each historical hurricane's site wind from the same wind model with its recorded
-//! parameters, the seasons' maxima at the Weibull plotting position). Prints the table and the
+//! points (each historical hurricane's site wind from the same wind model along its recorded
+//! 6-hourly track, as a replay plays it, the seasons' maxima at the Weibull plotting position). Prints the table and the
 //! comparison with ASCE 7-22's basic wind speeds ([`ASCE7_22_RC2_MPH`], [`ASCE7_22_RC3_MPH`]).
 
 use super::Global;
@@ -34,6 +34,7 @@ use stormlife::random::{Purpose, stream};
 use stormlife::sampler::hazard::{HazardModel, StormModel};
 use stormlife::sampler::hurdat2::Storm;
 use stormlife::sampler::hurdat2_site::{SiteStormModel, VW2008_RMAX_SIGMA_LN};
+use stormlife::sampler::recorded_tracks::recorded_track;
 use stormlife::sampler::return_period::{
     STANDARD_RETURN_PERIODS_Y, SiteWinds, empirical_points, return_level, return_level_band,
 };
@@ -259,7 +260,7 @@ pub fn execute(args: Args, global: Global) -> Result<()> {
     let maxima = table.annual_maxima(&bar);
     bar.finish();
     let elapsed = started.elapsed().as_secs_f64();
-    // The record's points: each historical hurricane with its recorded parameters.
+    // The record's points: each historical hurricane along its recorded track.
     let record_model = match &h.hazard.storms {
         StormModel::Hurdat2Site(m) | StormModel::Hurdat2Replay { site: m, .. } => {
             Some(m.as_ref().clone())
@@ -272,9 +273,17 @@ pub fn execute(args: Args, global: Global) -> Result<()> {
             VW2008_RMAX_SIGMA_LN,
         ),
     };
+    // Each historical storm's peak site wind along its recorded track.
+    let record_peaks: Vec<f64> = match &record_model {
+        Some(m) => (0..m.storms.len())
+            .into_par_iter()
+            .map(|i| record_peak(m, i, &storms, (lat, lon), &h))
+            .collect::<Result<_>>()?,
+        None => Vec::new(),
+    };
     let record_points = record_model
         .as_ref()
-        .map(|m| record_season_maxima(m, &h, settings.period))
+        .map(|m| record_season_maxima(m, &record_peaks, settings.period))
         .map(|maxima| empirical_points(&maxima, years))
         .unwrap_or_default();
     write_return_periods(
@@ -287,17 +296,12 @@ pub fn execute(args: Args, global: Global) -> Result<()> {
     if !global.quiet {
         print_table(&maxima, &h, args.years, elapsed);
         if let Some(m) = &record_model {
-            // The record's strongest site winds, each storm with its recorded parameters.
-            let mut winds: Vec<(f64, &str, &str, i32)> = (0..m.storms.len())
-                .map(|i| {
-                    let e = m.historical(i, 0, &h.hazard.passage);
-                    let v = h
-                        .hazard
-                        .passage
-                        .peak_surface_speed(&e.storm, h.passage_duration_s);
-                    let s = &m.storms[i];
-                    (v, s.storm_id.as_str(), s.name.as_str(), s.year)
-                })
+            // The record's strongest site winds, each storm along its recorded track.
+            let mut winds: Vec<(f64, &str, &str, i32)> = m
+                .storms
+                .iter()
+                .zip(&record_peaks)
+                .map(|(s, &v)| (v, s.storm_id.as_str(), s.name.as_str(), s.year))
                 .collect();
             winds.sort_by(|a, b| b.0.total_cmp(&a.0));
             let top: Vec<String> = winds
@@ -312,7 +316,7 @@ pub fn execute(args: Args, global: Global) -> Result<()> {
                 })
                 .collect();
             println!(
-                "record's strongest site winds (same wind model, recorded parameters; {} hurricanes over {years} seasons): {}",
+                "record's strongest site winds (same wind model, along the recorded tracks; {} hurricanes over {years} seasons): {}",
                 m.storms.len(),
                 top.join("; ")
             );
@@ -366,19 +370,39 @@ impl ReturnPeriodRun<'_> {
     }
 }
 
-/// Each season's largest site wind (peak 1-min 10 m over water) of the record's hurricanes.
+/// The peak site wind (1-min 10 m over water) of the site model's historical storm `i` over
+/// the passage window, along its recorded 6-hourly track as a replay plays it
+/// ([`recorded_track`]: the straight track's parameters at closest approach, the record's
+/// fixes on either side).
+fn record_peak(
+    model: &SiteStormModel,
+    i: usize,
+    record: &[Storm],
+    (lat, lon): (f64, f64),
+    h: &HurricaneSettings,
+) -> Result<f64> {
+    let id = &model.storms[i].storm_id;
+    let storm = record
+        .iter()
+        .find(|r| &r.id == id)
+        .ok_or_else(|| Error::Realisation(format!("the record has no storm {id}")))?;
+    let mut event = model.historical(i, 0, &h.hazard.passage);
+    let track = recorded_track(model, i, storm, lat, lon, &h.hazard.passage)?;
+    event.storm.track = Some(Arc::new(track));
+    Ok(h.hazard
+        .passage
+        .peak_surface_speed(&event.storm, h.passage_duration_s))
+}
+
+/// Each season's largest site wind (peak 1-min 10 m over water) of the record's hurricanes,
+/// along their recorded tracks ([`record_peak`]), from the storms' `peaks`.
 fn record_season_maxima(
     model: &SiteStormModel,
-    h: &HurricaneSettings,
+    peaks: &[f64],
     (first, last): (i32, i32),
 ) -> Vec<f64> {
     let mut maxima = vec![0.0f64; (last - first + 1) as usize];
-    for (i, s) in model.storms.iter().enumerate() {
-        let event = model.historical(i, 0, &h.hazard.passage);
-        let v = h
-            .hazard
-            .passage
-            .peak_surface_speed(&event.storm, h.passage_duration_s);
+    for (s, &v) in model.storms.iter().zip(peaks) {
         if let Some(m) = maxima.get_mut((s.year - first) as usize) {
             *m = m.max(v);
         }

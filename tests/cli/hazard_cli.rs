@@ -193,6 +193,20 @@ fn luling_storms_parquet_and_summary() {
             .contains("return periods: model noaa_rates, 0.1295 storms/y, 100000 simulated years"),
         "{stdout}"
     );
+    // The record's points follow the recorded tracks, as a replay plays them: Betsy 1965's
+    // deck-height peak 54.7 m/s is what `wind studies/luling.toml --storm AL031965` prints
+    // for the same storm ("deck-height 10-min mean: max 54.7 m/s", the field sampled along
+    // the track every step); on its straight track it was 53.1 m/s.
+    assert!(
+        stdout.contains(
+            "(same wind model, along the recorded tracks; 35 hurricanes over 126 seasons)"
+        ),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("BETSY 1965 (AL031965) 3-s gust 54.9 m/s, deck 54.7 m/s"),
+        "{stdout}"
+    );
     assert!(out.join("return_periods.parquet").is_file());
     assert!(out.join("plots").join("return_period.svg").is_file());
 
