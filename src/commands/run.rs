@@ -557,6 +557,14 @@ pub fn print_results(summary: &RunSummary) {
                 if t.used { "  (used)" } else { "" }
             );
         }
+        if summary.stages.iter().any(|(stage, _)| *stage == "library") {
+            // The library's fill targets the used rule's everyday damage; under another rule
+            // (cutoff above all, whose damage comes from the rarest large ranges) its sampling
+            // error is not estimated and can be far larger.
+            println!(
+                "    (every row uses the everyday damage library filled to its target COV under the used rule; its error under the other rules is not estimated)"
+            );
+        }
     } else {
         println!("  S-N tail sensitivity: not computed for this study kind yet");
     }

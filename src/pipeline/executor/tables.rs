@@ -265,7 +265,9 @@ pub fn sn_tail_schema() -> SchemaRef {
             "1",
             false,
             "standard error of pf_at_horizon from the realisations' sampling (the library's \
-             part is in reliability.parquet's pf_se_library)",
+             part is in reliability.parquet's pf_se_library, for the used rule; the library is \
+             filled to its target COV under the used rule, and its error under the other rules \
+             is not estimated)",
         ),
         dimensionless(
             "used",
