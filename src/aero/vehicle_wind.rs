@@ -13,6 +13,12 @@
 //! coefficient curves C_•(ψ) tabulated in `data/vehicles/aero_coefficients.toml` and linearly
 //! interpolated in ψ (0–90°; a wind from behind, ψ > 90°, is mirrored to 180° − ψ). The side
 //! force acts along the wind's lateral component.
+//!
+//! U is the point wind at the vehicle, quasi-steady: the deck's aerodynamic admittance
+//! (`[aero] admittance`, aero/buffeting.rs) is of the deck section's buffeting forces and is not
+//! applied here. The everyday records give the vehicles the unadmitted u, drawn with the same
+//! phases as the admitted u the deck's forces use (`NodalWind::vehicle_u_mps`, scene/wind.rs);
+//! a modal (storm) input gives them the mean only.
 
 use super::AeroError;
 use serde::Deserialize;

@@ -2,7 +2,8 @@
 //! coordinates (issues #3, #5, #6): the n_modes-dimensional process Q(t) = Φᵀ F(t) instead of
 //! the 2 × n_nodes point turbulence it comes from.
 //!
-//! **Forces** (METHOD.md §4; Simiu & Scanlan 1996 eq. 6.3.14, quasi-steady, χ = 1), exactly
+//! **Forces** (METHOD.md §4; Simiu & Scanlan 1996 eq. 6.3.14, quasi-steady, χ = 1; the
+//! admittance, when the study has one, scales the spectra below), exactly
 //! those of the nodal reference path ([`super::NodalWind`] → [`super::ModalWind::from_nodal`]) with
 //! the mean normal to the deck Ū_n(t) uniform along it:
 //!
@@ -71,6 +72,21 @@
 //! one stationary synthesis at U_ref scaled by a(t) = Ū(t)/U_ref (METHOD.md §5, the fast special
 //! case; evolutionary CSM a(t)² S_X(n; U_ref) in closed form).
 //!
+//! **Aerodynamic admittance** ([`ForcingSettings::admittance`]; `[aero] admittance`): each
+//! component's spectrum in S_X is scaled by |χ(n; U)|², k = πnB/U with B the deck width
+//! ([`Admittance::squared`]: Sears 1941, the thin-aerofoil Sears function; Liepmann 1952,
+//! |χ|² = 1/(1 + 2πk); quasi-steady: 1), one χ, of the lift, for all three forces (*assumed*;
+//! Davenport 1962 practice), exactly as the stationary path's admitted spectra
+//! (fields/stationary.rs `AdmittedSpectra`) do at the nodes. As k depends on n/U only, the
+//! admitted Ψ_X(x) = |χ(πBx)|² Ψ_X(x) keeps the scaling S_X(n; U) = U Ψ_X(n/U), so the
+//! admittance goes into the reduced-frequency table once and every speed node's factor is
+//! |χ(n; U_κ)| H(n; U_κ): the synthesised process is the evolutionary process with factor
+//! Σ_κ w_κ(Ū(t)) |χ(n; U_κ)| H(n; U_κ), i.e. the target |χ(n; Ū(t))|² S_X(n; Ū(t)) up to the
+//! speed interpolation (METHOD.md §5), whose error is bounded as below with the wider slope
+//! range: |χ|'s log-slope in U at fixed n, −∂ln|χ|/∂ln k, lies in [0, ½] (|S(k)|² falls
+//! monotonically from 1 to 1/(2πk), log-slope in [−1, 0]; Liepmann's likewise), so p ∈
+//! [−½, 7/3] and the admitted forcing uses q = 11/12 and a = 17/12 ([`SlopeRange`]).
+//!
 //! Units: SI; Q in N/√kg (mass-normalised modes, the right-hand side of q̈ + … = Q); X in
 //! m³/(s·√kg); all PSDs one-sided per Hz.
 
@@ -78,6 +94,7 @@ use super::passage::{FORCE_BLOCK_ROWS, ForceSource, PassageOptions, solve_from};
 use super::sink::StressSink;
 use super::wind::{DeckAero, ModalWind};
 use super::{DynamicsError, SolveReport, invalid, validate_deck};
+use crate::aero::Admittance;
 use crate::fields::FieldError;
 use crate::fields::csd::{
     CrossSpectralMatrix, SpectralFactor, SynthesisGrid, SynthesisWorkspace, Synthesizer,
@@ -92,6 +109,36 @@ use rand::Rng;
 /// q in w_κ(U) = (U/U_κ)^q N_κ(U): the centre of the range of log-slopes p = ∂ln H/∂ln U,
 /// [−½, 11/6] (module doc), so that the interpolated function U^{p−q} has |p − q| ≤ 7/6.
 pub const NORMALISATION_EXPONENT: f64 = 2.0 / 3.0;
+
+/// The log-slopes p = ∂ln H/∂ln U at fixed n the speed interpolation must follow: their
+/// centre q ([`NORMALISATION_EXPONENT`] for quasi-steady forces) and half-width a (the `a` of
+/// [`passage_node_count_with`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SlopeRange {
+    pub exponent: f64,
+    pub half_width: f64,
+}
+
+impl SlopeRange {
+    /// Quasi-steady forces: p ∈ [−½, 11/6] (module doc), q = 2/3, a = 7/6.
+    pub const QUASI_STEADY: Self = Self {
+        exponent: NORMALISATION_EXPONENT,
+        half_width: 7.0 / 6.0,
+    };
+    /// With an admittance: |χ(πnB/U)| adds a log-slope in [0, ½] (module doc; Sears 1941,
+    /// Liepmann 1952), p ∈ [−½, 7/3], q = 11/12, a = 17/12.
+    pub const ADMITTED: Self = Self {
+        exponent: 11.0 / 12.0,
+        half_width: 17.0 / 12.0,
+    };
+
+    pub fn of(admittance: Admittance) -> Self {
+        match admittance {
+            Admittance::QuasiSteady => Self::QUASI_STEADY,
+            Admittance::Sears | Admittance::Liepmann => Self::ADMITTED,
+        }
+    }
+}
 
 /// Lagrange interpolation uses at least this many speed nodes (a cubic in ln U).
 pub const LAGRANGE_MIN_NODES: usize = 4;
@@ -159,7 +206,12 @@ pub const DEFAULT_PASSAGE_NODE_TOLERANCE: f64 = 1e-3;
 /// over the span. At the default 1e-3: 1 node for a constant speed, 2 up to U_hi/U_lo = 1.107,
 /// 3 up to 1.52, 4 up to 2.41, 5 up to 4.0, 6 up to 7.2, 7 over the full factor 10.
 pub fn passage_node_count(span_ln: f64, tolerance: f64) -> usize {
-    let a = 7.0 / 6.0;
+    passage_node_count_with(span_ln, tolerance, SlopeRange::QUASI_STEADY.half_width)
+}
+
+/// [`passage_node_count`] for log-slopes p − q within ±`a` ([`SlopeRange::half_width`]; 7/6
+/// for quasi-steady forces, 17/12 with an admittance).
+pub fn passage_node_count_with(span_ln: f64, tolerance: f64, a: f64) -> usize {
     let growth = (a * span_ln).exp();
     let mut term = 2.0 * growth; // K = 0: 2 (L/4)^0 / 0! a^0 e^{aL}
     for k in 1..=LAGRANGE_MAX_NODES {
@@ -181,6 +233,8 @@ pub struct ForcingSettings {
     /// Density of the reduced-frequency table (nodes per decade of n/U).
     pub table_nodes_per_decade: usize,
     pub speed: SpeedModel,
+    /// The aerodynamic admittance of the buffeting forces (module doc; default quasi-steady).
+    pub admittance: Admittance,
 }
 
 impl ForcingSettings {
@@ -196,6 +250,7 @@ impl ForcingSettings {
                 tolerance: DEFAULT_PASSAGE_NODE_TOLERANCE,
                 lowest_node_mps: 2.0,
             },
+            admittance: Admittance::QuasiSteady,
         }
     }
 }
@@ -213,6 +268,9 @@ pub struct ModalBuffeting {
     /// s_i (m/√kg): the static modal force is ½ρŪ_n² s_i.
     static_m: Vec<f64>,
     rho_kg_m3: f64,
+    /// |χ(n; U)|² scales each component's spectrum (module doc), at deck width B (m).
+    admittance: Admittance,
+    width_m: f64,
 }
 
 /// Scratch of [`ModalBuffeting::csd_into`].
@@ -269,7 +327,29 @@ impl ModalBuffeting {
             b_w,
             static_m,
             rho_kg_m3: aero.rho_kg_m3,
+            admittance: Admittance::QuasiSteady,
+            width_m: deck.width_m,
         })
+    }
+
+    /// The same model with the aerodynamic admittance `admittance` at the deck width B
+    /// (module doc): S_X(n; U) with each spectrum scaled by |χ(πnB/U)|².
+    pub fn with_admittance(mut self, admittance: Admittance) -> Result<Self, DynamicsError> {
+        if admittance != Admittance::QuasiSteady
+            && !(self.width_m.is_finite() && self.width_m > 0.0)
+        {
+            return Err(invalid(
+                "deck width of the admittance (m)",
+                self.width_m,
+                "a finite width > 0",
+            ));
+        }
+        self.admittance = admittance;
+        Ok(self)
+    }
+
+    pub fn admittance(&self) -> Admittance {
+        self.admittance
     }
 
     pub fn modes(&self) -> usize {
@@ -314,7 +394,12 @@ impl ModalBuffeting {
         }
         let CsdScratch { rho, c, g } = scratch;
         for (component, infl) in [(Component::U, &self.a_u), (Component::W, &self.b_w)] {
-            let psd = self.turbulence.psd(component, frequency_hz, speed_mps);
+            let mut psd = self.turbulence.psd(component, frequency_hz, speed_mps);
+            if self.admittance != Admittance::QuasiSteady {
+                psd *= self
+                    .admittance
+                    .squared(frequency_hz, speed_mps, self.width_m);
+            }
             if psd <= 0.0 {
                 continue;
             }
@@ -546,6 +631,8 @@ pub struct HurricaneForcing {
     /// The reduced-frequency table the factors at any speed in [lowest node, u_max] come from.
     table: ReducedTable,
     u_max_mps: f64,
+    /// q and a of the speed interpolation (quasi-steady or admitted forces).
+    slopes: SlopeRange,
 }
 
 /// Caller-owned scratch of [`HurricaneForcing::sample_into`] (one per worker thread).
@@ -591,7 +678,8 @@ impl HurricaneForcing {
         if !(u_max_mps.is_finite() && u_max_mps > 0.0) {
             return Err(invalid("u_max_mps", u_max_mps, "a finite speed > 0"));
         }
-        let model = ModalBuffeting::new(deck, aero, turbulence)?;
+        let model =
+            ModalBuffeting::new(deck, aero, turbulence)?.with_admittance(settings.admittance)?;
         if settings.table_nodes_per_decade < 2 {
             return Err(invalid(
                 "table_nodes_per_decade",
@@ -686,6 +774,7 @@ impl HurricaneForcing {
             factors,
             table,
             u_max_mps,
+            slopes: SlopeRange::of(settings.admittance),
         })
     }
 
@@ -775,7 +864,7 @@ impl HurricaneForcing {
                     .min(self.u_max_mps);
                 let hi = max_u.max(lo).min(self.u_max_mps);
                 let (y_lo, y_hi) = (lo.ln(), hi.ln());
-                let count = passage_node_count(y_hi - y_lo, tolerance);
+                let count = passage_node_count_with(y_hi - y_lo, tolerance, self.slopes.half_width);
                 // Chebyshev nodes of the first kind on [y_lo, y_hi], ascending.
                 let (mid, half) = (0.5 * (y_lo + y_hi), 0.5 * (y_hi - y_lo));
                 speeds.extend((0..count).map(|k| {
@@ -858,7 +947,7 @@ impl HurricaneForcing {
                 let ys: Vec<f64> = selection.speeds_mps.iter().map(|v| v.ln()).collect();
                 let uk = selection.speeds_mps[slot];
                 let basis = Self::basis(self.interpolation(), &ys, slot, u.ln());
-                scale * (u / uk).powf(NORMALISATION_EXPONENT) * basis
+                scale * (u / uk).powf(self.slopes.exponent) * basis
             }
         }
     }
@@ -1008,13 +1097,13 @@ impl HurricaneForcing {
             };
             let ln_v = v.ln();
             ws.ln_u[p] = ln_v;
-            ws.pow_q[p] = (NORMALISATION_EXPONENT * ln_v).exp();
+            ws.pow_q[p] = (self.slopes.exponent * ln_v).exp();
             ws.below[p] = s;
         }
         // The first node's term is assigned (no clearing pass over X), the others added.
         let mut written = false;
         for slot in 0..ws.speeds.len() {
-            let c = (-NORMALISATION_EXPONENT * ws.ln_speeds[slot]).exp();
+            let c = (-self.slopes.exponent * ws.ln_speeds[slot]).exp();
             let mut any = false;
             match interpolation {
                 SpeedInterpolation::Lagrange => {

@@ -116,6 +116,12 @@ pub struct NodalWind<'a> {
     pub mean_mps: &'a [f64],
     pub u_mps: &'a [f64],
     pub w_mps: &'a [f64],
+    /// The along-wind turbulence the vehicles feel when it differs from `u_mps` (`None`: the
+    /// same). With an aerodynamic admittance, `u_mps` and `w_mps` are the *admitted* field the
+    /// deck's buffeting forces are computed from (scene/wind.rs, `AdmittedSpectra`); the
+    /// admittance of a deck section of width B does not apply to a vehicle's wind load
+    /// (Baker's quasi-steady coefficients), so it gets the unadmitted u here.
+    pub vehicle_u_mps: Option<&'a [f64]>,
 }
 
 /// Generalised wind forces Q_i = φ_iᵀF, time-major `[step * modes + mode]` (N/√kg for
@@ -167,6 +173,7 @@ impl NodalWind<'_> {
             || !n.is_multiple_of(self.nodes)
             || self.u_mps.len() != n
             || self.w_mps.len() != n
+            || self.vehicle_u_mps.is_some_and(|v| v.len() != n)
         {
             return Err(invalid(
                 "wind series lengths",
@@ -179,6 +186,7 @@ impl NodalWind<'_> {
             .iter()
             .chain(self.u_mps)
             .chain(self.w_mps)
+            .chain(self.vehicle_u_mps.unwrap_or_default())
             .find(|v| !v.is_finite())
         {
             return Err(invalid("wind series", v, "finite speeds"));
@@ -226,7 +234,10 @@ impl NodalWind<'_> {
             let at = |step: usize| v[step * nn + k] + r * (v[step * nn + k + 1] - v[step * nn + k]);
             at(j) + s * (at(j + 1) - at(j))
         };
-        (val(self.mean_mps), val(self.u_mps))
+        (
+            val(self.mean_mps),
+            val(self.vehicle_u_mps.unwrap_or(self.u_mps)),
+        )
     }
 }
 

@@ -501,6 +501,19 @@ impl Synthesizer {
         self.emit(factor, ws, None, out, true)
     }
 
+    /// `out[j·steps + p]` = f_j(p Δt) of `factor` with the workspace's current phases (those
+    /// of the last [`Self::sample`] or [`Self::draw_phases`]), drawing nothing: a second
+    /// process with the same phases, e.g. the unadmitted wind beside the admitted one.
+    pub fn resynthesise(
+        &self,
+        factor: &SpectralFactor,
+        ws: &mut SynthesisWorkspace,
+        out: &mut [f64],
+    ) -> Result<(), FieldError> {
+        check_len("out", out.len(), self.dim * self.grid.steps)?;
+        self.emit(factor, ws, None, out, true)
+    }
+
     /// Add the process built from `factor` with the workspace's current phases to `out`
     /// (`out[j·steps + p] += weight[p] · f_j(p Δt)`; weight 1 when `None`). Keeping the phases
     /// and changing the factor gives processes with common phases, which the evolutionary

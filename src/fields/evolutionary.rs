@@ -24,6 +24,20 @@
 //! shape is that of U_1 (documented error, confined to speeds below 10 % of the peak).
 //! Cost: K FFT syntheses instead of one per time step.
 //!
+//! **Aerodynamic admittance** (the wind the deck's buffeting forces see,
+//! [`EvolutionaryWind::admitted`]): every speed node's factor is scaled by |χ(n; U_κ)|, the
+//! admittance at reduced frequency k = πnB/U_κ (Sears 1941; Liepmann 1952;
+//! [`crate::aero::Admittance::squared`]), i.e. the node is the stationary admitted field of
+//! fields/stationary.rs `AdmittedSpectra`. The blend Σ_κ N_κ(Ū) |χ(n; U_κ)| H(n; U_κ) is the
+//! interpolant of |χ(n; U)| H(n; U), so the evolutionary spectrum is |χ(n; Ū(t))|² S(n; Ū(t))
+//! up to the speed interpolation error, larger than without it where |χ| falls: |χ| adds a
+//! log-slope in U between 0 and ½ (|S(k)|² falls from 1 to 1/(2πk) with log-slope in [−1, 0]),
+//! so p ∈ [½, 11/6] and the bound |p(p − 1)|/8 (r − 1)² becomes 1.2 % in H, 2.4 % in S at
+//! r = 1.25 in the inertial range at large k (where the spectrum carries little variance);
+//! checked by test `admitted_speed_interpolation_error_bound`, and the variance and short-time
+//! spectrum by `admitted_evolutionary_variance_and_short_time_spectrum_match_target`. The same
+//! phases are drawn as without it.
+//!
 //! **Uniformly modulated form** (the fast special case): f(t) = a(t) f_ref(t), a(t) = Ū(t)/U_ref,
 //! f_ref stationary at U_ref; evolutionary spectrum a(t)² S(n; U_ref) in closed form.
 //!
@@ -31,8 +45,10 @@
 
 use super::csd::{SpectralFactor, SynthesisGrid, SynthesisWorkspace, Synthesizer};
 use super::spectra::{Component, Turbulence};
+use super::stationary::AdmittedSpectra;
 use super::stationary::{PointSpectra, StationaryWind, StationaryWorkspace, check_points};
 use super::{FieldError, check_len, positive};
+use crate::aero::Admittance;
 use rand::Rng;
 
 /// Default ratio between consecutive speed nodes.
@@ -67,7 +83,30 @@ impl EvolutionaryWind {
         speed_ratio: f64,
         nodes_per_decade: usize,
     ) -> Result<Self, FieldError> {
+        Self::admitted(
+            x_m,
+            turbulence,
+            grid,
+            (min_speed_mps, max_speed_mps),
+            speed_ratio,
+            nodes_per_decade,
+            (Admittance::QuasiSteady, 1.0),
+        )
+    }
+
+    /// [`Self::new`] for the speeds `(min, max)` with every node's factor scaled by the
+    /// admittance `(χ, B)` of a deck of width B (module doc): the wind the deck's forces see.
+    pub fn admitted(
+        x_m: &[f64],
+        turbulence: Turbulence,
+        grid: SynthesisGrid,
+        (min_speed_mps, max_speed_mps): (f64, f64),
+        speed_ratio: f64,
+        nodes_per_decade: usize,
+        (admittance, width_m): (Admittance, f64),
+    ) -> Result<Self, FieldError> {
         check_points(x_m)?;
+        positive("deck width of the admittance (m)", width_m)?;
         positive("max mean speed (m/s)", max_speed_mps)?;
         super::non_negative("min mean speed (m/s)", min_speed_mps)?;
         if !(speed_ratio.is_finite() && speed_ratio > 1.0 && speed_ratio <= 4.0) {
@@ -98,11 +137,15 @@ impl EvolutionaryWind {
                 (Component::U, &mut factors_u),
                 (Component::W, &mut factors_w),
             ] {
-                out.push(synth.factor(&PointSpectra {
-                    x_m,
-                    turbulence,
-                    component,
-                    speed_mps,
+                out.push(synth.factor(&AdmittedSpectra {
+                    inner: PointSpectra {
+                        x_m,
+                        turbulence,
+                        component,
+                        speed_mps,
+                    },
+                    admittance,
+                    width_m,
                 })?);
             }
         }
@@ -237,13 +280,35 @@ impl UniformlyModulatedWind {
         reference_speed_mps: f64,
         nodes_per_decade: usize,
     ) -> Result<Self, FieldError> {
+        Self::admitted(
+            x_m,
+            turbulence,
+            grid,
+            reference_speed_mps,
+            nodes_per_decade,
+            (Admittance::QuasiSteady, 1.0),
+        )
+    }
+
+    /// [`Self::new`] with the reference field admitted (`(χ, B)`, module doc): evolutionary
+    /// spectrum a(t)² |χ(n; U_ref)|² S(n; U_ref).
+    pub fn admitted(
+        x_m: &[f64],
+        turbulence: Turbulence,
+        grid: SynthesisGrid,
+        reference_speed_mps: f64,
+        nodes_per_decade: usize,
+        (admittance, width_m): (Admittance, f64),
+    ) -> Result<Self, FieldError> {
         Ok(Self {
-            reference: StationaryWind::new(
+            reference: StationaryWind::admitted(
                 x_m,
                 turbulence,
                 reference_speed_mps,
                 grid,
                 nodes_per_decade,
+                admittance,
+                width_m,
             )?,
         })
     }
@@ -309,6 +374,9 @@ pub struct PassageTurbulence {
     pub speed_node_ratio: f64,
     /// Frequency lines per decade of the synthesis.
     pub nodes_per_decade: usize,
+    /// The admittance and deck width B (m) of the deck's forces (module doc): quasi-steady
+    /// for the wind itself (`stormlife wind`), the study's for the deck's buffeting forces.
+    pub admittance: (Admittance, f64),
 }
 
 impl PassageTurbulence {
@@ -336,25 +404,26 @@ impl PassageTurbulence {
         w.resize(n, 0.0);
         match self.fluctuations {
             Fluctuations::Evolutionary => {
-                let field = EvolutionaryWind::new(
+                let field = EvolutionaryWind::admitted(
                     x_m,
                     self.turbulence,
                     grid,
-                    min,
-                    max,
+                    (min, max),
                     self.speed_node_ratio,
                     self.nodes_per_decade,
+                    self.admittance,
                 )?;
                 let mut ws = field.workspace();
                 field.sample(mean_speed_mps, rng, &mut ws, u, w)
             }
             Fluctuations::UniformlyModulated => {
-                let field = UniformlyModulatedWind::new(
+                let field = UniformlyModulatedWind::admitted(
                     x_m,
                     self.turbulence,
                     grid,
                     max,
                     self.nodes_per_decade,
+                    self.admittance,
                 )?;
                 let mut ws = field.workspace();
                 field.sample(mean_speed_mps, rng, &mut ws, u, w)
@@ -434,6 +503,51 @@ mod tests {
         );
     }
 
+    /// Reference: the admitted target |χ(n; U)|² S(n; U) coh (module doc; Sears 1941, B = 23 m
+    /// and Liepmann 1952) against the realised Σ_m H̃_jm H̃_km of the admitted nodes, as
+    /// `speed_interpolation_error_bound` over the same speeds, frequencies and pairs
+    /// (relative to the admitted √(S̃_jj S̃_kk)). Bound: 3 %, the module doc's 2.4 % worst case
+    /// (p = 11/6 midway between nodes) plus the factor table's error. The error is the
+    /// quasi-steady field's (< 1 %) where |χ| ≈ 1, and reaches its bound only at large k.
+    #[test]
+    fn admitted_speed_interpolation_error_bound() {
+        let x = [0.0, 20.0, 90.0];
+        let grid = SynthesisGrid::new(0.25, 4096, 1.9, None).unwrap();
+        let t = turbulence();
+        for admittance in [Admittance::Sears, Admittance::Liepmann] {
+            let field = EvolutionaryWind::admitted(
+                &x,
+                turbulence(),
+                grid,
+                (10.0, 50.0),
+                DEFAULT_SPEED_RATIO,
+                DEFAULT_NODES_PER_DECADE,
+                (admittance, 23.0),
+            )
+            .unwrap();
+            let mut worst: f64 = 0.0;
+            for component in [Component::U, Component::W] {
+                for &speed in &[10.0, 13.7, 17.3, 22.2, 29.9, 36.0, 44.4, 50.0] {
+                    for &f in &[0.002, 0.01, 0.05, 0.2, 0.8, 1.8] {
+                        for (j, k) in [(0, 0), (2, 2), (0, 1), (0, 2)] {
+                            let e = field.effective_csd(component, j, k, f, speed);
+                            let s = admittance.squared(f, speed, 23.0) * t.psd(component, f, speed);
+                            let target = s * crate::fields::spectra::davenport_coherence(
+                                f,
+                                x[j] - x[k],
+                                speed,
+                                t.decay(component),
+                            );
+                            worst = worst.max((e - target).abs() / s);
+                        }
+                    }
+                }
+            }
+            eprintln!("{admittance:?}: worst relative error {worst:.4}");
+            assert!(worst < 0.03, "{admittance:?}: worst relative error {worst}");
+        }
+    }
+
     /// Reference: the evolutionary target S(n; Ū(t)) (Priestley 1965; METHOD.md §5): ensemble
     /// variance and short-time spectrum at several times along a storm.
     ///
@@ -451,20 +565,47 @@ mod tests {
     /// the slow-variation approximation.
     #[test]
     fn evolutionary_variance_and_short_time_spectrum_match_target() {
+        check_against_evolutionary_target((Admittance::QuasiSteady, 1.0));
+    }
+
+    /// Reference: as `evolutionary_variance_and_short_time_spectrum_match_target`, for the
+    /// field the deck's forces see with the Sears admittance of a 23 m deck (the default
+    /// study's; Sears 1941): target |χ(n; Ū(t))|² S(n; Ū(t)) (module doc), variance
+    /// Σ_k |χ(n_k; Ū)|² S(n_k; Ū) Δn. Same tolerances: 5 s.e. plus 2 % (the admitted speed
+    /// interpolation error is ≤ 2.4 % in S only where k is large and the spectrum small,
+    /// measured ≤ 1.9 % anywhere, test `admitted_speed_interpolation_error_bound`). The
+    /// admittance is material here: the target w variance is 0.45–0.49 of the quasi-steady
+    /// one, u 0.73–0.75 (checked < 0.95). The sampled variance's s.e. is 14 % of the target
+    /// (two values per sample, conservative), too coarse alone to tell them apart, so the
+    /// synthesis' exact ensemble variance Σ_k Σ_m H̃_0m(n_k, t)² Δn (the blended admitted
+    /// factor, `effective_csd`) is also checked against the target within 1 % at each time
+    /// (the speed interpolation's ≤ 0.7 % in S where the variance is, plus the factor table's
+    /// 0.1 %): sharp against χ left out (−27 % and −53 %). Measured: sampled within 1.5 s.e.,
+    /// exact within 0.15 %.
+    #[test]
+    fn admitted_evolutionary_variance_and_short_time_spectrum_match_target() {
+        check_against_evolutionary_target((Admittance::Sears, 23.0));
+    }
+
+    fn check_against_evolutionary_target((admittance, width_m): (Admittance, f64)) {
         let x = [0.0, 20.0];
         let (dt, steps) = (0.5, 8192usize);
         let grid = SynthesisGrid::new(dt, steps, 0.95, None).unwrap();
         let speeds: Vec<f64> = (0..steps).map(|p| storm_speed(p, steps)).collect();
-        let field = EvolutionaryWind::new(
+        let field = EvolutionaryWind::admitted(
             &x,
             turbulence(),
             grid,
-            12.0,
-            45.0,
+            (12.0, 45.0),
             DEFAULT_SPEED_RATIO,
             DEFAULT_NODES_PER_DECADE,
+            (admittance, width_m),
         )
         .unwrap();
+        // The target spectrum the deck's forces see: |χ(n; U)|² S(n; U).
+        let target_psd = |component, f: f64, u: f64| {
+            admittance.squared(f, u, width_m) * turbulence().psd(component, f, u)
+        };
         let mut ws = field.workspace();
         let (mut u, mut w) = (vec![0.0; 2 * steps], vec![0.0; 2 * steps]);
         let samples = 48u64;
@@ -500,13 +641,54 @@ mod tests {
                 let target: f64 = (centre - 32..=centre + 32)
                     .map(|p| {
                         (1..=grid.lines())
-                            .map(|k| t.psd(component, k as f64 * df, speeds[p]) * df)
+                            .map(|k| target_psd(component, k as f64 * df, speeds[p]) * df)
                             .sum::<f64>()
                     })
                     .sum::<f64>()
                     / 65.0;
+                if admittance != Admittance::QuasiSteady {
+                    let quasi_steady: f64 = (centre - 32..=centre + 32)
+                        .map(|p| {
+                            (1..=grid.lines())
+                                .map(|k| t.psd(component, k as f64 * df, speeds[p]) * df)
+                                .sum::<f64>()
+                        })
+                        .sum::<f64>()
+                        / 65.0;
+                    let ratio = target / quasi_steady;
+                    eprintln!(
+                        "t = {centre}, {component:?}: admitted/quasi-steady variance {ratio:.3}"
+                    );
+                    assert!(
+                        ratio < 0.95,
+                        "{component:?}: the admittance must matter, {ratio}"
+                    );
+                }
+                // The synthesis' exact ensemble variance at this time (deterministic).
+                let exact: f64 = (centre - 32..=centre + 32)
+                    .map(|p| {
+                        (1..=grid.lines())
+                            .map(|k| {
+                                field.effective_csd(component, 0, 0, k as f64 * df, speeds[p]) * df
+                            })
+                            .sum::<f64>()
+                    })
+                    .sum::<f64>()
+                    / 65.0;
+                eprintln!(
+                    "t = {centre}, {component:?}: exact ensemble variance {exact:.4} vs target {target:.4} ({:+.3} %)",
+                    100.0 * (exact / target - 1.0)
+                );
+                assert!(
+                    (exact / target - 1.0).abs() < 0.01,
+                    "t = {centre}, {component:?}: exact ensemble variance {exact} vs {target}"
+                );
                 let var = var_sum[c * 2 + ci] / samples as f64;
                 let se = target * (2.0 / (2.0 * samples as f64)).sqrt();
+                eprintln!(
+                    "t = {centre}, {component:?}: variance {var:.4} vs target {target:.4} ({:+.2} s.e.)",
+                    (var - target) / se
+                );
                 assert!(
                     (var - target).abs() < 5.0 * se + 0.02 * target,
                     "t = {centre}, {component:?}: variance {var} vs {target} (s.e. {se})"
@@ -527,7 +709,7 @@ mod tests {
                                         * (1.0
                                             - (std::f64::consts::TAU * p as f64 / win as f64)
                                                 .cos());
-                                    wp * wp * t.psd(component, f, speeds[centre - win / 2 + p])
+                                    wp * wp * target_psd(component, f, speeds[centre - win / 2 + p])
                                 })
                                 .sum::<f64>()
                                 / wsum

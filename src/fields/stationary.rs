@@ -22,6 +22,7 @@ use super::csd::{
 };
 use super::spectra::{Component, Turbulence};
 use super::{FieldError, check_len, positive};
+use crate::aero::Admittance;
 use rand::Rng;
 
 /// The cross-spectral matrix of one turbulence component at deck points under a uniform mean
@@ -81,6 +82,46 @@ impl CrossSpectralMatrix for PointSpectra<'_> {
     }
 }
 
+/// [`PointSpectra`] scaled by the aerodynamic admittance of the deck's buffeting forces:
+/// S̃(n) = |χ(n; U)|² S(n), factor H̃(n) = |χ(n; U)| H(n), with |χ|² of
+/// [`Admittance::squared`] at the reduced frequency k = πnB/U (Sears 1941, exact thin
+/// aerofoil; Liepmann 1952, 1/(1 + 2πk); quasi-steady: 1, the factor unchanged bit for bit).
+/// The buffeting forces computed quasi-steadily from the admitted ũ, w̃ then have the spectra
+/// |χ|² S_F (*assumed*: one χ, of the lift, for all three forces; Davenport 1962 practice).
+/// This is the wind **the deck's forces** see, not the wind at a point: a vehicle's wind load
+/// must use the unadmitted field (scene/wind.rs keeps both for the everyday records).
+#[derive(Debug, Clone)]
+pub struct AdmittedSpectra<'a> {
+    pub inner: PointSpectra<'a>,
+    pub admittance: Admittance,
+    /// The deck width B of the reduced frequency (m).
+    pub width_m: f64,
+}
+
+impl CrossSpectralMatrix for AdmittedSpectra<'_> {
+    fn dim(&self) -> usize {
+        self.inner.dim()
+    }
+
+    fn fill(&self, frequency_hz: f64, s: &mut [f64]) {
+        self.inner.fill(frequency_hz, s);
+        let chi2 = self
+            .admittance
+            .squared(frequency_hz, self.inner.speed_mps, self.width_m);
+        s.iter_mut().for_each(|v| *v *= chi2);
+    }
+
+    fn factor(&self, frequency_hz: f64, h: &mut [f64]) -> Result<(), FieldError> {
+        self.inner.factor(frequency_hz, h)?;
+        let chi = self
+            .admittance
+            .squared(frequency_hz, self.inner.speed_mps, self.width_m)
+            .sqrt();
+        h.iter_mut().for_each(|v| *v *= chi);
+        Ok(())
+    }
+}
+
 /// Check deck points: at least one, finite and strictly increasing.
 pub fn check_points(x_m: &[f64]) -> Result<(), FieldError> {
     if x_m.is_empty() {
@@ -121,14 +162,41 @@ impl StationaryWind {
         grid: SynthesisGrid,
         nodes_per_decade: usize,
     ) -> Result<Self, FieldError> {
-        check_points(x_m)?;
-        positive("mean speed (m/s)", speed_mps)?;
-        let synth = Synthesizer::new(grid, x_m.len(), nodes_per_decade)?;
-        let spectra = |component| PointSpectra {
+        Self::admitted(
             x_m,
             turbulence,
-            component,
             speed_mps,
+            grid,
+            nodes_per_decade,
+            Admittance::QuasiSteady,
+            1.0,
+        )
+    }
+
+    /// [`Self::new`] with the spectra scaled by the admittance of a deck of width `width_m`
+    /// ([`AdmittedSpectra`]): the wind the deck's buffeting forces see.
+    pub fn admitted(
+        x_m: &[f64],
+        turbulence: Turbulence,
+        speed_mps: f64,
+        grid: SynthesisGrid,
+        nodes_per_decade: usize,
+        admittance: Admittance,
+        width_m: f64,
+    ) -> Result<Self, FieldError> {
+        check_points(x_m)?;
+        positive("mean speed (m/s)", speed_mps)?;
+        positive("deck width of the admittance (m)", width_m)?;
+        let synth = Synthesizer::new(grid, x_m.len(), nodes_per_decade)?;
+        let spectra = |component| AdmittedSpectra {
+            inner: PointSpectra {
+                x_m,
+                turbulence,
+                component,
+                speed_mps,
+            },
+            admittance,
+            width_m,
         };
         let factor_u = synth.factor(&spectra(Component::U))?;
         let factor_w = synth.factor(&spectra(Component::W))?;

@@ -183,7 +183,17 @@ impl Scene {
         let x_m = &self.deck.x_m;
         let n = x_m.len();
         let (mut u, mut wv) = (Vec::new(), Vec::new());
-        w.passage_turbulence(h.fluctuations).sample(
+        // The wind the deck's buffeting forces see: admitted by the study's admittance
+        // (fields/evolutionary.rs; the modal path's forcing has the same in its table). No
+        // vehicle feels this field (the modal input gives vehicles the mean only).
+        let admittance = self
+            .plan
+            .aero
+            .as_ref()
+            .map_or(crate::aero::Admittance::QuasiSteady, |a| a.admittance);
+        let mut turbulence = w.passage_turbulence(h.fluctuations);
+        turbulence.admittance = (admittance, self.deck.width_m);
+        turbulence.sample(
             x_m,
             &passage.mean_speed_mps,
             passage.dt_s,
@@ -238,6 +248,7 @@ impl Scene {
                 mean_mps: &cm,
                 u_mps: &cu,
                 w_mps: &cw,
+                vehicle_u_mps: None,
             };
             let part = ModalWind::from_nodal(&nodal, aero, &self.deck)?;
             force.extend_from_slice(&part.force);

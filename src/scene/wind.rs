@@ -3,20 +3,22 @@
 //! METHOD.md §5), mean speed normal to the deck, on the `[wind]` time grid. The record is at
 //! least `wind.everyday_duration_s` long (one 10-min everyday state), so its lowest frequency
 //! line is that of the everyday record whatever the simulation's length. An admittance other
-//! than quasi-steady scales the factor, H̃(n) = |χ(n)| H(n), so the buffeting forces computed
-//! quasi-steadily from ũ, w̃ have the spectra |χ|²S (*assumed*: one χ, of the lift, for all
-//! three forces; Davenport 1962 practice).
+//! than quasi-steady scales the factor, H̃(n) = |χ(n)| H(n) ([`AdmittedSpectra`]), so the
+//! buffeting forces computed quasi-steadily from ũ, w̃ have the spectra |χ|²S (*assumed*: one
+//! χ, of the lift, for all three forces; Davenport 1962 practice). The admittance belongs to the
+//! deck's forces, not to the wind a vehicle feels: the record then also carries the unadmitted
+//! u, drawn with the **same phases** ([`WindRecord::vehicle_u_mps`]), which the vehicles' wind
+//! loads use (aero/vehicle_wind.rs, dynamics/coupled.rs). Quasi-steady: one u, draws and
+//! results as before.
 
 use super::Scene;
 use crate::aero::{Admittance, WindSide};
 use crate::dynamics::{NodalWind, WindInput};
 use crate::error::Result;
 use crate::fields::FieldError;
-use crate::fields::csd::{
-    CrossSpectralMatrix, SpectralFactor, SynthesisGrid, SynthesisWorkspace, Synthesizer,
-};
+use crate::fields::csd::{SpectralFactor, SynthesisGrid, SynthesisWorkspace, Synthesizer};
 use crate::fields::spectra::Component;
-use crate::fields::stationary::PointSpectra;
+use crate::fields::stationary::{AdmittedSpectra, PointSpectra};
 use crate::study::fields::{Site, WindSettings};
 use rand::Rng;
 
@@ -32,6 +34,9 @@ pub struct WindRecord {
     pub mean_mps: Vec<f64>,
     pub u_mps: Vec<f64>,
     pub w_mps: Vec<f64>,
+    /// The unadmitted u the vehicles feel, same layout, drawn with the phases of `u_mps`;
+    /// empty when the admittance is quasi-steady (then `u_mps` is that u).
+    pub vehicle_u_mps: Vec<f64>,
 }
 
 impl WindRecord {
@@ -48,6 +53,7 @@ impl WindRecord {
             mean_mps: &self.mean_mps,
             u_mps: &self.u_mps,
             w_mps: &self.w_mps,
+            vehicle_u_mps: (!self.vehicle_u_mps.is_empty()).then_some(&self.vehicle_u_mps[..]),
         })
     }
 
@@ -62,43 +68,14 @@ impl WindRecord {
     }
 }
 
-/// The turbulence spectra at the deck points scaled by the admittance: H̃ = |χ(n)| H(n).
-struct AdmittedSpectra<'a> {
-    inner: PointSpectra<'a>,
-    admittance: Admittance,
-    width_m: f64,
-}
-
-impl CrossSpectralMatrix for AdmittedSpectra<'_> {
-    fn dim(&self) -> usize {
-        self.inner.dim()
-    }
-
-    fn fill(&self, frequency_hz: f64, s: &mut [f64]) {
-        self.inner.fill(frequency_hz, s);
-        let chi2 = self
-            .admittance
-            .squared(frequency_hz, self.inner.speed_mps, self.width_m);
-        s.iter_mut().for_each(|v| *v *= chi2);
-    }
-
-    fn factor(&self, frequency_hz: f64, h: &mut [f64]) -> std::result::Result<(), FieldError> {
-        self.inner.factor(frequency_hz, h)?;
-        let chi = self
-            .admittance
-            .squared(frequency_hz, self.inner.speed_mps, self.width_m)
-            .sqrt();
-        h.iter_mut().for_each(|v| *v *= chi);
-        Ok(())
-    }
-}
-
 /// A stationary wind state at the deck nodes: synthesiser and the two factorisations, built
 /// once per mean speed (a wind-speed bin of the damage library) and shared by `&`.
 pub struct StationaryField {
     synth: Synthesizer,
     factor_u: SpectralFactor,
     factor_w: SpectralFactor,
+    /// The unadmitted factor of u for the vehicles (`None` when quasi-steady).
+    factor_vehicle_u: Option<SpectralFactor>,
     pub speed_mps: f64,
     pub side: WindSide,
     pub admittance: Admittance,
@@ -110,6 +87,7 @@ pub struct StationaryWorkspace {
     inner: SynthesisWorkspace,
     u: Vec<f64>,
     w: Vec<f64>,
+    vehicle_u: Vec<f64>,
 }
 
 impl StationaryField {
@@ -123,6 +101,11 @@ impl StationaryField {
             inner: self.synth.workspace(),
             u: vec![0.0; n],
             w: vec![0.0; n],
+            vehicle_u: if self.factor_vehicle_u.is_some() {
+                vec![0.0; n]
+            } else {
+                Vec::new()
+            },
         }
     }
 
@@ -148,11 +131,17 @@ impl StationaryField {
             mean_mps: vec![self.speed_mps; n],
             u_mps: vec![0.0; n],
             w_mps: vec![0.0; n],
+            vehicle_u_mps: if self.factor_vehicle_u.is_some() {
+                vec![0.0; n]
+            } else {
+                Vec::new()
+            },
         }
     }
 
     /// One sample starting at `t0_s` into `out` (allocation-free; u and w from independent
-    /// phases, u first).
+    /// phases, u first). With an admittance, the vehicles' unadmitted u is synthesised with
+    /// the phases of the admitted u (no further draws: the stream is that of quasi-steady).
     pub fn sample_into(
         &self,
         t0_s: f64,
@@ -160,11 +149,24 @@ impl StationaryField {
         ws: &mut StationaryWorkspace,
         out: &mut WindRecord,
     ) -> Result<()> {
+        let (n, steps) = (self.nodes, self.synth.grid().steps);
         self.synth
             .sample(&self.factor_u, rng, &mut ws.inner, &mut ws.u)?;
+        if let Some(f) = &self.factor_vehicle_u {
+            if out.vehicle_u_mps.len() != n * steps {
+                return Err(FieldError::Buffer {
+                    name: "vehicle wind record",
+                    len: out.vehicle_u_mps.len(),
+                    expected: n * steps,
+                }
+                .into());
+            }
+            ws.vehicle_u.resize(n * steps, 0.0);
+            self.synth
+                .resynthesise(f, &mut ws.inner, &mut ws.vehicle_u)?;
+        }
         self.synth
             .sample(&self.factor_w, rng, &mut ws.inner, &mut ws.w)?;
-        let (n, steps) = (self.nodes, self.synth.grid().steps);
         if out.mean_mps.len() != n * steps || out.u_mps.len() != n * steps {
             return Err(FieldError::Buffer {
                 name: "wind record",
@@ -182,6 +184,15 @@ impl StationaryField {
                 out.u_mps[p * n + j] = ws.u[j * steps + p];
                 out.w_mps[p * n + j] = ws.w[j * steps + p];
             }
+        }
+        if self.factor_vehicle_u.is_some() {
+            for j in 0..n {
+                for p in 0..steps {
+                    out.vehicle_u_mps[p * n + j] = ws.vehicle_u[j * steps + p];
+                }
+            }
+        } else {
+            out.vehicle_u_mps.clear();
         }
         Ok(())
     }
@@ -228,10 +239,21 @@ impl Scene {
         };
         let factor_u = synth.factor(&spectra(Component::U))?;
         let factor_w = synth.factor(&spectra(Component::W))?;
+        let factor_vehicle_u = (admittance != Admittance::QuasiSteady)
+            .then(|| {
+                synth.factor(&PointSpectra {
+                    x_m,
+                    turbulence: w.turbulence,
+                    component: Component::U,
+                    speed_mps,
+                })
+            })
+            .transpose()?;
         Ok(StationaryField {
             synth,
             factor_u,
             factor_w,
+            factor_vehicle_u,
             speed_mps,
             side,
             admittance,

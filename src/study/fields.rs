@@ -436,7 +436,8 @@ pub struct WindSettings {
 }
 
 impl WindSettings {
-    /// The synthesis of a hurricane passage's turbulence on these settings.
+    /// The synthesis of a hurricane passage's turbulence on these settings: the wind itself
+    /// (quasi-steady; set `admittance` for the wind the deck's forces see).
     pub fn passage_turbulence(&self, fluctuations: Fluctuations) -> PassageTurbulence {
         PassageTurbulence {
             turbulence: self.turbulence,
@@ -444,6 +445,7 @@ impl WindSettings {
             cutoff_hz: self.cutoff_hz,
             speed_node_ratio: self.speed_node_ratio,
             nodes_per_decade: self.nodes_per_decade,
+            admittance: (crate::aero::Admittance::QuasiSteady, 1.0),
         }
     }
 }

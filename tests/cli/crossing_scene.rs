@@ -9,9 +9,12 @@
 //! * Wind (Luling scene, 20 m/s): the field's points are the modal deck's nodes, the mean is
 //!   the requested speed everywhere, and the sample variance of u and w over 12 records × 101
 //!   nodes × 2402 steps is within 5 standard errors (computed from the 12 per-record mean
-//!   squares) of the synthesis's exact ensemble variance, which itself equals ∫ S dn of the
+//!   squares) of the synthesis's exact ensemble variance, which itself equals ∫ |χ|²S dn of the
 //!   Kaimal/Panofsky spectra over the bands of the lines, [Δn/2, (K + ½)Δn], within 2 %
-//!   (factor table < 0.1 %; the midpoint rule on the steep low end).
+//!   (factor table < 0.1 %; the midpoint rule on the steep low end); |χ|² the study's
+//!   admittance at k = πnB/U (Sears 1941 in the default study: the wind the deck's forces
+//!   see), and the vehicles' u of the record the unadmitted one, its variance within 5 s.e.
+//!   of ∫ S dn.
 //! * Lanes and classes are those of the study; a two-hour window on them has per-lane counts
 //!   within 4.5 Poisson standard errors of rate × share × T.
 //! * Storm traffic (Luling hazard): for the first seed whose 8-hour passage has open,
@@ -117,7 +120,13 @@ fn wind_at_deck_nodes_has_target_variance() {
         // k = 1..=K cover [Δn/2, (K + ½)Δn]. (From Δn instead, the Kaimal u spectrum's flat
         // low end, S(0)·Δn/2, would be missed: ≈ 4 % of the variance for a 1024-s period.)
         let df = grid.df_hz();
+        let width = scene.deck.width_m;
         let target = integral(
+            |n| field.admittance.squared(n, u, width) * w.turbulence.psd(component, n, u),
+            0.5 * df,
+            (grid.lines() as f64 + 0.5) * df,
+        );
+        let unadmitted = integral(
             |n| w.turbulence.psd(component, n, u),
             0.5 * df,
             (grid.lines() as f64 + 0.5) * df,
@@ -126,7 +135,7 @@ fn wind_at_deck_nodes_has_target_variance() {
             (exact / target - 1.0).abs() < 0.02,
             "{what}: ensemble {exact} vs ∫S {target}"
         );
-        let mut ms = Vec::new();
+        let (mut ms, mut vehicle) = (Vec::new(), Vec::new());
         for _ in 0..12 {
             field.sample_into(0.0, &mut rng, &mut ws, &mut rec).unwrap();
             assert!(rec.mean_mps.iter().all(|m| *m == u));
@@ -135,6 +144,21 @@ fn wind_at_deck_nodes_has_target_variance() {
                 Component::W => &rec.w_mps,
             };
             ms.push(v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64);
+            if matches!(component, Component::U) && !rec.vehicle_u_mps.is_empty() {
+                let v = &rec.vehicle_u_mps;
+                vehicle.push(v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64);
+            }
+        }
+        if !vehicle.is_empty() {
+            // The vehicles' u: unadmitted (its target the plain ∫S; 2 % for the midpoint rule).
+            let n = vehicle.len() as f64;
+            let mean = vehicle.iter().sum::<f64>() / n;
+            let se =
+                (vehicle.iter().map(|m| (m - mean).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt();
+            assert!(
+                (mean - unadmitted).abs() < 5.0 * se + 0.02 * unadmitted,
+                "vehicles' u: sample {mean} vs ∫S {unadmitted} (s.e. {se})"
+            );
         }
         let n = ms.len() as f64;
         let mean = ms.iter().sum::<f64>() / n;

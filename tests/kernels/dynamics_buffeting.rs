@@ -102,6 +102,7 @@ fn buffeting_single_mode_variance_vs_frequency_domain() {
             mean_mps: &mean,
             u_mps: &um,
             w_mps: &wm,
+            vehicle_u_mps: None,
         };
         let modal = ModalWind::from_nodal(&nodal, &aero, &deck).unwrap();
         let mut rec = StressRecorder::default();

@@ -10,6 +10,13 @@
 //!   (s.e. from the spread of the records; about 1.5 % of the variance, dominated by the nodal
 //!   path: the modal path's first component is ergodic in variance over one period, Deodatis
 //!   1996). Measured: all within 0.9 s.e.
+//! * `admitted_modal_forces_match_nodal_path` (issue #17): the same with the Sears admittance
+//!   (Sears 1941) in both paths, built independently (the modal reduced-frequency table, the
+//!   nodal admitted point field); admitted variances 0.61–0.90 of the quasi-steady ones, the
+//!   paths within 0.9 s.e.
+//! * `admitted_passage_nodes_interpolation_error_bound` (issue #17): the admitted S̃_X of the
+//!   default speed model (q = 11/12, a = 17/12) within 1 % of the admitted target over spans
+//!   from a constant speed to 5–50 m/s, Sears and Liepmann (measured ≤ 0.35 %, 1–8 nodes).
 //! * `lagrange_interpolation_error_bound`: the realised S̃_X(n; U) against the target
 //!   S_X(n; U) over 5–50 m/s × 1 mHz–1.9 Hz, 12 modes: default Lagrange r = 1.5 within 1 %
 //!   (measured 0.44 %), Lagrange r = 2 within 5 % (4.3 %), hats r = 1.25 within 2 % (1.7 %).
@@ -28,7 +35,7 @@
 //!   checked in tests/passage_step_luling.rs.
 
 use std::f64::consts::PI;
-use stormlife::aero::{SectionCoefficients, WindSide};
+use stormlife::aero::{Admittance, SectionCoefficients, WindSide};
 use stormlife::dynamics::modal_wind::{
     DEFAULT_NODE_RATIO, DEFAULT_PASSAGE_NODE_TOLERANCE, SpeedInterpolation, SpeedModel,
 };
@@ -111,19 +118,69 @@ fn force_stats(f: &[f64], modes: usize, pair: (usize, usize)) -> (Vec<f64>, f64)
 
 #[test]
 fn modal_forces_match_nodal_path() {
+    modal_against_nodal(Admittance::QuasiSteady);
+}
+
+/// `modal_forces_match_nodal_path` with the Sears admittance (Sears 1941) of the deck's width
+/// B: the modal path's admitted reduced-frequency table (|χ(πBx)|² Ψ_X(x), `modal_wind`
+/// module doc) against the nodal path's admitted point field (`StationaryWind::admitted`,
+/// H̃ = |χ| H at every node, then the quasi-steady projection), an independent construction.
+/// Same tolerance (4 s.e. of the difference). The admittance is material at these modes
+/// (0.2–3 Hz, k = πnB/U of 0.4–6 at 30 m/s): the admitted force variance of every mode is
+/// checked to be below 0.95 of the quasi-steady one (integrated S_X,ii; measured 0.61–0.90),
+/// beyond the comparison's resolution (s.e. of the difference 0.7–2.4 % of the variance), so
+/// it would fail if either path ignored χ. Measured: all within 0.9 s.e.
+#[test]
+fn admitted_modal_forces_match_nodal_path() {
+    modal_against_nodal(Admittance::Sears);
+}
+
+fn modal_against_nodal(admittance: Admittance) {
     let modes = 6;
     let deck = synthetic_cable_stayed_deck(modes);
     let aero = aero(&deck);
     let (u, dt, steps, records) = (30.0, 0.25, 1 << 14, 16);
     let grid = SynthesisGrid::new(dt, steps, 1.9, None).unwrap();
-    let forcing =
-        HurricaneForcing::new(&deck, &aero, turbulence(), ForcingSettings::new(grid), 50.0)
-            .unwrap();
+    let mut settings = ForcingSettings::new(grid);
+    settings.admittance = admittance;
+    let forcing = HurricaneForcing::new(&deck, &aero, turbulence(), settings, 50.0).unwrap();
+    if admittance != Admittance::QuasiSteady {
+        // Σ_k S_X,ii(n_k; U) Δn, admitted against quasi-steady, per mode.
+        let plain =
+            HurricaneForcing::new(&deck, &aero, turbulence(), ForcingSettings::new(grid), 50.0)
+                .unwrap();
+        let variance = |f: &HurricaneForcing, i: usize| {
+            let (mut scratch, mut s) = (f.model().scratch(), vec![0.0; modes * modes]);
+            (1..=grid.lines())
+                .map(|k| {
+                    let n = k as f64 * grid.df_hz();
+                    f.model().csd_into(n, u, &mut scratch, &mut s);
+                    s[i * modes + i] * grid.df_hz()
+                })
+                .sum::<f64>()
+        };
+        for i in 0..modes {
+            let ratio = variance(&forcing, i) / variance(&plain, i);
+            eprintln!("mode {i}: admitted / quasi-steady S_X variance {ratio:.3}");
+            assert!(
+                ratio < 0.95,
+                "mode {i}: the admittance must matter, {ratio}"
+            );
+        }
+    }
     let passage = steady_passage(u, dt, steps);
     let mut ws = forcing.workspace();
     let nodes = deck.nodes();
-    let field =
-        StationaryWind::new(&deck.x_m, turbulence(), u, grid, DEFAULT_NODES_PER_DECADE).unwrap();
+    let field = StationaryWind::admitted(
+        &deck.x_m,
+        turbulence(),
+        u,
+        grid,
+        DEFAULT_NODES_PER_DECADE,
+        admittance,
+        deck.width_m,
+    )
+    .unwrap();
     let mut fws = field.workspace();
     let (mut un, mut wn) = (vec![0.0; nodes * steps], vec![0.0; nodes * steps]);
     let (mut ut, mut wt) = (vec![0.0; nodes * steps], vec![0.0; nodes * steps]);
@@ -151,6 +208,7 @@ fn modal_forces_match_nodal_path() {
             mean_mps: &mean,
             u_mps: &ut,
             w_mps: &wt,
+            vehicle_u_mps: None,
         };
         let q = ModalWind::from_nodal(&input, &aero, &deck).unwrap();
         nodal.push(force_stats(&q.force, modes, pair));
@@ -271,6 +329,43 @@ fn passage_nodes_interpolation_error_bound() {
         eprintln!("{lo}–{hi} m/s: {nodes} nodes, worst diag {d:.2e}, off {o:.2e}");
         assert!(d < 0.01, "{lo}–{hi} m/s: diagonal error {d}");
         assert!(o < 0.01, "{lo}–{hi} m/s: off-diagonal error {o}");
+    }
+}
+
+/// `passage_nodes_interpolation_error_bound` for the admitted forcing (Sears 1941; Liepmann
+/// 1952; deck width B of the synthetic deck): the target is the admitted S_X (every spectrum
+/// times |χ(πnB/U)|², `modal_wind` module doc), the nodes are placed with the admitted slope
+/// range (q = 11/12, a = 17/12: one node more than quasi-steady on the wider spans), and the
+/// realised S̃_X is within the same 1 % of its target over each span.
+#[test]
+fn admitted_passage_nodes_interpolation_error_bound() {
+    let modes = 12;
+    let deck = synthetic_cable_stayed_deck(modes);
+    let aero = aero(&deck);
+    let grid = SynthesisGrid::new(0.25, 115_201, 1.9, None).unwrap();
+    for admittance in [Admittance::Sears, Admittance::Liepmann] {
+        let mut settings = ForcingSettings::new(grid);
+        settings.admittance = admittance;
+        let forcing = HurricaneForcing::new(&deck, &aero, turbulence(), settings, 110.0).unwrap();
+        for (lo, hi) in [
+            (30.0, 30.0),
+            (30.0, 33.0),
+            (30.0, 45.0),
+            (20.0, 48.0),
+            (12.0, 47.0),
+            (5.0, 50.0),
+        ] {
+            let nodes = forcing.select_nodes(lo, hi).unwrap().speeds_mps.len();
+            let (d, o, _) = interpolation_errors(&forcing, modes, (lo, hi));
+            eprintln!(
+                "{admittance:?} {lo}–{hi} m/s: {nodes} nodes, worst diag {d:.2e}, off {o:.2e}"
+            );
+            assert!(d < 0.01, "{admittance:?} {lo}–{hi} m/s: diagonal error {d}");
+            assert!(
+                o < 0.01,
+                "{admittance:?} {lo}–{hi} m/s: off-diagonal error {o}"
+            );
+        }
     }
 }
 

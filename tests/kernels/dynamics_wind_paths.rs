@@ -66,6 +66,7 @@ fn modal_path_matches_nodal_path_and_passage_matches_newmark() {
         mean_mps: &mean,
         u_mps: &u,
         w_mps: &w,
+        vehicle_u_mps: None,
     };
     let modal = ModalWind::from_nodal(&nodal, &aero, &deck).unwrap();
     let duration = dt * (steps - 1) as f64;

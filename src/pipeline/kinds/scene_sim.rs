@@ -12,8 +12,9 @@
 //!   of the bin's speed (bridge in static equilibrium under the mean wind at the start).
 //! * **Storm** ([`StormSolver::solve`]): the storm's passage at the site (Holland 1980, METHOD.md
 //!   §5–§6), its non-stationary buffeting forces synthesised directly in modal coordinates
-//!   ([`solve_modal_passage`]; the nodal path of [`Scene::hurricane_wind`] when the deck has an
-//!   admittance other than quasi-steady or full aeroelastic coupling) and the wind-only passage
+//!   ([`solve_modal_passage`], with the deck's aerodynamic admittance in the factor of every
+//!   speed node, `dynamics::modal_wind` module doc; the nodal path of
+//!   [`Scene::hurricane_wind`] when the deck has full aeroelastic coupling) and the wind-only passage
 //!   solver over the whole window (the vehicles let through in its open and restricted hours are added
 //!   by the physics model from the library, at the wind bin of each step). The window is the
 //!   study's (`[hurricanes] window`, [`Scene::storm_passage`]): fixed, one wind side; or set by
@@ -182,7 +183,7 @@ impl<'s> SceneSimulator<'s> {
             .aero
             .as_ref()
             .map_or(Admittance::QuasiSteady, |a| a.admittance);
-        if admittance != Admittance::QuasiSteady || aero.coupling() == Some(Coupling::Full) {
+        if !modal_storm_path(scene, side)? {
             return Ok(None);
         }
         let steps = passage.len();
@@ -217,6 +218,10 @@ impl<'s> SceneSimulator<'s> {
         let grid = SynthesisGrid::new(passage.dt_s, passage.len(), wind.cutoff_hz, period)?;
         let mut settings = ForcingSettings::new(grid);
         settings.nodes_per_decade = wind.nodes_per_decade;
+        // The deck's admittance in every speed node's factor (|χ(n; U_κ)| H(n; U_κ)): the
+        // storm's forces only; no vehicle sees this wind (the storm's vehicles come from the
+        // library, whose records keep the unadmitted u for them, scene/wind.rs).
+        settings.admittance = admittance;
         if h.fluctuations == Fluctuations::UniformlyModulated {
             settings.speed = SpeedModel::UniformlyModulated {
                 reference_mps: STORM_FORCING_MAX_MPS,
@@ -550,6 +555,14 @@ impl StormSolver for SceneSimulator<'_> {
             peak_deck_mps,
         })
     }
+}
+
+/// Whether the storms of `scene` with wind side `side` take the modal path (the buffeting
+/// forces synthesised in modal coordinates, [`HurricaneForcing`], with the deck's
+/// aerodynamic admittance in its factors): every deck but one with full aeroelastic coupling,
+/// which needs the nodal path ([`Scene::hurricane_wind_on`], admitted the same way).
+pub fn modal_storm_path(scene: &Scene, side: WindSide) -> Result<bool> {
+    Ok(scene.deck_aero(side)?.coupling() != Some(Coupling::Full))
 }
 
 /// The smallest n ≥ `len` with no prime factor above 5.

@@ -2854,7 +2854,7 @@ pub static TABLES: &[Table] = &[
                 "string",
                 "\"quasi_steady\"",
                 "\"quasi_steady\", \"sears\", \"liepmann\"",
-                "Aerodynamic admittance of the buffeting forces.",
+                "Aerodynamic admittance of the deck's buffeting forces (everyday wind and storms; the vehicles' wind loads stay quasi-steady): \"sears\" the thin-aerofoil Sears function (Sears 1941), \"liepmann\" its approximation 1/(1 + 2πk) (Liepmann 1952), k = πnB/U.",
                 "",
             ),
             key(
