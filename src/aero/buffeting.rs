@@ -24,6 +24,15 @@ pub enum Admittance {
 }
 
 impl Admittance {
+    /// In words, with its source: for the resolved plan (`check`, the run's metadata).
+    pub fn describe(self) -> &'static str {
+        match self {
+            Admittance::QuasiSteady => "quasi-steady (χ = 1)",
+            Admittance::Sears => "Sears (thin aerofoil, Sears 1941)",
+            Admittance::Liepmann => "Liepmann (1/(1 + 2πk), Liepmann 1952)",
+        }
+    }
+
     /// |χ|² at frequency n (Hz), mean speed U and width B.
     pub fn squared(self, frequency_hz: f64, speed_mps: f64, width_m: f64) -> f64 {
         let k = std::f64::consts::PI * frequency_hz * width_m / speed_mps;

@@ -70,7 +70,7 @@ impl Scene {
                 let c = &a.section;
                 let _ = writeln!(
                     s,
-                    "aero         B {:.2} m, D {:.2} m, C_D {}, C_L {} (slope {}/rad), C_M {} (slope {}/rad); derivatives {}, stable to {} m/s",
+                    "aero         B {:.2} m, D {:.2} m, C_D {}, C_L {} (slope {}/rad), C_M {} (slope {}/rad); derivatives {}, admittance of the deck's buffeting forces {}, stable to {} m/s",
                     c.width_m,
                     c.depth_m,
                     c.drag,
@@ -79,6 +79,7 @@ impl Scene {
                     c.moment,
                     c.moment_slope,
                     a.derivatives_label,
+                    a.admittance.describe(),
                     a.stability_check_mps
                 );
             }

@@ -40,6 +40,16 @@ fn every_study_in_studies_is_valid() {
                 p.display(),
                 common::stderr(&o)
             );
+            // The resolved plan states the admittance: the default study assumes Sears.
+            if p.ends_with("luling.toml") {
+                let out = String::from_utf8_lossy(&o.stdout);
+                assert!(
+                    out.contains(
+                        "admittance of the deck's buffeting forces Sears (thin aerofoil, Sears 1941)"
+                    ),
+                    "{out}"
+                );
+            }
             n += 1;
         }
     }
