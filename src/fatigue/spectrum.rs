@@ -203,29 +203,12 @@ impl ScaledDamages {
         }
     }
 
-    /// The number of curves.
-    pub fn curves(&self) -> usize {
-        self.curves.len()
-    }
-
     /// The Miner damage of every curve when every range is multiplied by `k > 0`, into `out`
     /// (one value per curve, in the order given to [`Self::new`]). Each bound is searched from
     /// where `hint` says the previous evaluation found it (the plain search's index for any
     /// hint; bounds past the hint's slots are searched without one), and each slope's power is
     /// formed once ([`power`]).
     pub fn damage_hinted(&self, k: f64, hint: &mut Hint, out: &mut [f64]) {
-        self.damage_of(k, hint, 0, out);
-    }
-
-    /// The damage of curve `curve` alone ([`Self::damage_hinted`]'s value for it, to the bit).
-    pub fn damage_one(&self, k: f64, hint: &mut Hint, curve: usize) -> f64 {
-        let mut d = [0.0];
-        self.damage_of(k, hint, curve, &mut d);
-        d[0]
-    }
-
-    /// The damages of curves `first..first + out.len()` into `out`.
-    fn damage_of(&self, k: f64, hint: &mut Hint, first: usize, out: &mut [f64]) {
         let r = &self.ranges_mpa;
         let mut found = [0usize; Hint::SLOTS];
         for (slot, &b) in self.bounds.iter().enumerate().take(Hint::SLOTS) {
@@ -242,7 +225,7 @@ impl ScaledDamages {
         for ((m, _), slot) in self.slopes.iter().zip(powers.iter_mut()) {
             *slot = power(k, *m);
         }
-        for (terms, slot) in self.curves.iter().skip(first).zip(out.iter_mut()) {
+        for (terms, slot) in self.curves.iter().zip(out.iter_mut()) {
             let mut d = 0.0;
             for t in terms {
                 let (lo, hi) = (index(t.lower), index(t.upper));
@@ -419,8 +402,6 @@ mod tests {
                         "{} at k = {k}",
                         names[c]
                     );
-                    let one = together.damage_one(k, &mut Hint::default(), c);
-                    assert_eq!(one.to_bits(), d.to_bits());
                 }
             }
         }

@@ -45,7 +45,6 @@
 
 use super::csd::{SpectralFactor, SynthesisGrid, SynthesisWorkspace, Synthesizer};
 use super::spectra::{Component, Turbulence};
-use super::stationary::AdmittedSpectra;
 use super::stationary::{PointSpectra, StationaryWind, StationaryWorkspace, check_points};
 use super::{FieldError, check_len, positive};
 use crate::aero::Admittance;
@@ -137,16 +136,13 @@ impl EvolutionaryWind {
                 (Component::U, &mut factors_u),
                 (Component::W, &mut factors_w),
             ] {
-                out.push(synth.factor(&AdmittedSpectra {
-                    inner: PointSpectra {
-                        x_m,
-                        turbulence,
-                        component,
-                        speed_mps,
-                    },
-                    admittance,
-                    width_m,
-                })?);
+                let spectra = PointSpectra {
+                    x_m,
+                    turbulence,
+                    component,
+                    speed_mps,
+                };
+                out.push(synth.factor(&spectra.admitted(admittance, width_m))?);
             }
         }
         Ok(Self {

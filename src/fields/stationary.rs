@@ -98,6 +98,17 @@ pub struct AdmittedSpectra<'a> {
     pub width_m: f64,
 }
 
+impl<'a> PointSpectra<'a> {
+    /// These spectra scaled by the admittance `admittance` of a deck of width `width_m`.
+    pub fn admitted(self, admittance: Admittance, width_m: f64) -> AdmittedSpectra<'a> {
+        AdmittedSpectra {
+            inner: self,
+            admittance,
+            width_m,
+        }
+    }
+}
+
 impl CrossSpectralMatrix for AdmittedSpectra<'_> {
     fn dim(&self) -> usize {
         self.inner.dim()
@@ -188,15 +199,14 @@ impl StationaryWind {
         positive("mean speed (m/s)", speed_mps)?;
         positive("deck width of the admittance (m)", width_m)?;
         let synth = Synthesizer::new(grid, x_m.len(), nodes_per_decade)?;
-        let spectra = |component| AdmittedSpectra {
-            inner: PointSpectra {
+        let spectra = |component| {
+            PointSpectra {
                 x_m,
                 turbulence,
                 component,
                 speed_mps,
-            },
-            admittance,
-            width_m,
+            }
+            .admitted(admittance, width_m)
         };
         let factor_u = synth.factor(&spectra(Component::U))?;
         let factor_w = synth.factor(&spectra(Component::W))?;

@@ -3,7 +3,7 @@
 //! METHOD.md §5), mean speed normal to the deck, on the `[wind]` time grid. The record is at
 //! least `wind.everyday_duration_s` long (one 10-min everyday state), so its lowest frequency
 //! line is that of the everyday record whatever the simulation's length. An admittance other
-//! than quasi-steady scales the factor, H̃(n) = |χ(n)| H(n) ([`AdmittedSpectra`]), so the
+//! than quasi-steady scales the factor, H̃(n) = |χ(n)| H(n) ([`crate::fields::stationary::AdmittedSpectra`]), so the
 //! buffeting forces computed quasi-steadily from ũ, w̃ have the spectra |χ|²S (*assumed*: one
 //! χ, of the lift, for all three forces; Davenport 1962 practice). The admittance belongs to the
 //! deck's forces, not to the wind a vehicle feels: the record then also carries the unadmitted
@@ -18,7 +18,7 @@ use crate::error::Result;
 use crate::fields::FieldError;
 use crate::fields::csd::{SpectralFactor, SynthesisGrid, SynthesisWorkspace, Synthesizer};
 use crate::fields::spectra::Component;
-use crate::fields::stationary::{AdmittedSpectra, PointSpectra};
+use crate::fields::stationary::PointSpectra;
 use crate::study::fields::{Site, WindSettings};
 use rand::Rng;
 
@@ -227,15 +227,14 @@ impl Scene {
         let x_m = &self.deck.x_m;
         let synth = Synthesizer::new(grid, x_m.len(), w.nodes_per_decade)?;
         crate::fields::positive("mean wind speed (m/s)", speed_mps)?;
-        let spectra = |component| AdmittedSpectra {
-            inner: PointSpectra {
+        let spectra = |component| {
+            PointSpectra {
                 x_m,
                 turbulence: w.turbulence,
                 component,
                 speed_mps,
-            },
-            admittance,
-            width_m: self.deck.width_m,
+            }
+            .admitted(admittance, self.deck.width_m)
         };
         let factor_u = synth.factor(&spectra(Component::U))?;
         let factor_w = synth.factor(&spectra(Component::W))?;

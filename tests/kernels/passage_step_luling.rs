@@ -271,6 +271,13 @@ fn stress_variances(rec: &StressRecorder, settle_s: f64) -> Vec<f64> {
         .collect()
 }
 
+/// The default study with `[aero] admittance` set to `admittance`.
+fn luling_with(admittance: &str) -> Scene {
+    let set: stormlife::study::set::Assignment =
+        format!("aero.admittance=\"{admittance}\"").parse().unwrap();
+    Scene::load_with(std::path::Path::new("studies/luling.toml"), None, &[set]).unwrap()
+}
+
 /// Issue #17: with the Sears admittance (Sears 1941; `[aero] admittance = "sears"`) a storm
 /// on the default study's bridge takes the modal path (`modal_storm_path`; it fell back to
 /// the nodal one before), and the admittance lowers its response as it lowers the nodal
@@ -296,12 +303,7 @@ fn stress_variances(rec: &StressRecorder, settle_s: f64) -> Vec<f64> {
 /// tests/kernels/dynamics_modal_wind.rs) and is open.
 #[test]
 fn admitted_storm_takes_modal_path_and_matches_nodal_path() {
-    let path = std::path::Path::new("studies/luling.toml");
-    let sets = |a: &str| -> Vec<stormlife::study::set::Assignment> {
-        vec![format!("aero.admittance=\"{a}\"").parse().unwrap()]
-    };
-    let sears = Scene::load_with(path, None, &sets("sears")).unwrap();
-    let plain = Scene::load_with(path, None, &sets("quasi_steady")).unwrap();
+    let (sears, plain) = (luling_with("sears"), luling_with("quasi_steady"));
     assert_eq!(
         sears.plan.aero.as_ref().unwrap().admittance,
         stormlife::aero::Admittance::Sears
@@ -415,12 +417,7 @@ fn admitted_storm_takes_modal_path_and_matches_nodal_path() {
 #[test]
 fn everyday_vehicles_feel_the_unadmitted_wind() {
     use rand::RngExt;
-    let path = std::path::Path::new("studies/luling.toml");
-    let sets = |a: &str| -> Vec<stormlife::study::set::Assignment> {
-        vec![format!("aero.admittance=\"{a}\"").parse().unwrap()]
-    };
-    let admitted = Scene::load_with(path, None, &sets("sears")).unwrap();
-    let plain = Scene::load_with(path, None, &sets("quasi_steady")).unwrap();
+    let (admitted, plain) = (luling_with("sears"), luling_with("quasi_steady"));
     let side = WindSide::TowardPositiveY;
     let record = |scene: &Scene| {
         let field = scene.stationary_field(30.0, 60.0, side).unwrap();
